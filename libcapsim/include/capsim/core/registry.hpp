@@ -1,0 +1,104 @@
+// capsim/core/registry.hpp -- the module registry: (kind, name) -> factory, summary, schema.
+//
+// A Registry is a plain object, never a global. Each module exports one function,
+//     void capsim::modules::register_<name>(capsim::Registry&);
+// CMake generates capsim::register_builtin_modules() that calls the function of every module
+// enabled in the build (see cmake/CapsimModule.cmake). A user's own module registers from user
+// code with the same one call: registry.add_adhesion({...}). No static-initialiser tricks: they
+// are silently dropped by linkers from static libraries.
+#pragma once
+
+#include <capsim/core/log.hpp>
+#include <capsim/core/params.hpp>
+#include <capsim/core/units.hpp>
+#include <capsim/interfaces/adhesion.hpp>
+#include <capsim/interfaces/coupling.hpp>
+#include <capsim/interfaces/elastic_body.hpp>
+#include <capsim/interfaces/fluid.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace capsim {
+
+/// What a factory gets besides its parameters.
+struct BuildContext {
+  std::string name;      ///< instance name (body name, "fluid", "adhesion[0]", ...)
+  std::string key_path;  ///< scene key path of this module's section, for error messages
+  const Units* units = nullptr;
+  std::uint64_t seed = 0;
+  int threads = 1;
+  const Log* log = nullptr;
+};
+
+enum class ModuleKind { Fluid, Body, Coupling, Adhesion };
+const char* to_string(ModuleKind kind);
+
+template <class Interface>
+struct ModuleInfo {
+  std::string name;    ///< the name scenes select it by ("lbm_d3q19")
+  std::string summary; ///< one line: what it models
+  Schema schema;
+  std::function<std::unique_ptr<Interface>(const ParamSet&, const BuildContext&)> create;
+  /// Bytes the instance will allocate for these parameters, computed before allocating.
+  std::function<std::size_t(const ParamSet&)> memory_estimate;
+  std::string doc; ///< longer description: formula, references (shown by `capsim modules NAME`)
+};
+
+/// A benchmark a module offers to `capsim bench NAME`. It writes its report to `out` (the
+/// library never prints by itself) and returns a process exit code.
+struct BenchmarkInfo {
+  std::string name;    ///< "lbm", "solids", ...
+  std::string summary;
+  std::function<int(const std::vector<std::string>& args, std::ostream& out)> run;
+};
+
+class Registry {
+public:
+  Registry() = default;
+  Registry(const Registry&) = delete; // entries point into the tables
+  Registry& operator=(const Registry&) = delete;
+  Registry(Registry&&) = default;
+  Registry& operator=(Registry&&) = default;
+
+  void add_fluid(ModuleInfo<Fluid> info);
+  void add_body(ModuleInfo<ElasticBody> info);
+  void add_coupling(ModuleInfo<Coupling> info);
+  void add_adhesion(ModuleInfo<Adhesion> info);
+  void add_benchmark(BenchmarkInfo info);
+  const std::vector<BenchmarkInfo>& benchmarks() const { return benchmarks_; }
+  const BenchmarkInfo* benchmark(const std::string& name) const;
+
+  /// Look-ups throw ConfigError at `key_path` listing the valid names when `name` is unknown.
+  const ModuleInfo<Fluid>& fluid(const std::string& name, const std::string& key_path = "fluid.model") const;
+  const ModuleInfo<ElasticBody>& body(const std::string& name, const std::string& key_path = "bodies.model") const;
+  const ModuleInfo<Coupling>& coupling(const std::string& name, const std::string& key_path = "coupling.model") const;
+  const ModuleInfo<Adhesion>& adhesion(const std::string& name, const std::string& key_path = "adhesion.model") const;
+
+  struct Entry {
+    ModuleKind kind;
+    std::string name, summary, doc;
+    const Schema* schema;
+  };
+  /// Every registered module, in registration order.
+  std::vector<Entry> list() const;
+  /// Finds a module of any kind by name; nullptr if none.
+  const Entry* find(const std::string& name) const;
+
+private:
+  std::map<std::string, ModuleInfo<Fluid>> fluids_;
+  std::map<std::string, ModuleInfo<ElasticBody>> bodies_;
+  std::map<std::string, ModuleInfo<Coupling>> couplings_;
+  std::map<std::string, ModuleInfo<Adhesion>> adhesions_;
+  std::vector<Entry> order_;
+  std::vector<BenchmarkInfo> benchmarks_;
+  void record(ModuleKind kind, const std::string& name, const std::string& summary,
+              const std::string& doc, const Schema* schema);
+};
+
+} // namespace capsim

@@ -1,0 +1,99 @@
+// capsim/core/scheduler.hpp -- the time loop. The only place where the phases of a step are
+// ordered; docs/timestep.md is this file's step() written as pseudocode, line for line.
+#pragma once
+
+#include <capsim/core/log.hpp>
+#include <capsim/core/registry.hpp>
+#include <capsim/core/scene.hpp>
+#include <capsim/core/units.hpp>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace capsim {
+
+/// The built modules of a scene. Sections the scene leaves out stay empty: a fluid-only scene
+/// has no bodies, no coupling and no adhesion, and nothing is allocated for them.
+struct System {
+  explicit System(Units u) : units(u) {}
+  Units units;
+  std::unique_ptr<Fluid> fluid;
+  std::vector<std::unique_ptr<ElasticBody>> bodies;
+  std::unique_ptr<Coupling> coupling;
+  std::vector<std::unique_ptr<Adhesion>> adhesion;
+  std::vector<std::string> adhesion_names;
+  BoundaryLinks links; ///< scheduler-owned view shared by the coupling and the fluid
+
+  ElasticBody* body(const std::string& name) const;
+  std::size_t memory_bytes() const;
+};
+
+/// Builds every module a scene names (and nothing else), binds coupling and adhesion to their
+/// bodies. Checks the memory estimate of each module against `memory_limit` before allocating.
+std::unique_ptr<System> build_system(const Scene& scene, const Registry& registry, const Log& log,
+                                     std::size_t memory_limit = std::size_t(16) << 30);
+/// Sum of the modules' memory estimates, without allocating anything.
+std::size_t estimate_memory(const Scene& scene, const Registry& registry);
+
+/// Collects dimensionless groups from every module of a system.
+GroupReport collect_groups(const System& system);
+
+enum class Phase : int {
+  clear_forces,
+  fluid_boundaries,
+  fluid_collide_stream,
+  hydrodynamic_forces,
+  adhesion_forces,
+  solid_advance,
+  adhesion_topology,
+  geometry_update,
+  checks,
+  output,
+  count_
+};
+const char* to_string(Phase p);
+inline constexpr int phase_count = static_cast<int>(Phase::count_);
+
+/// Called by Scheduler::run after each step's physics; writes outputs, may ask to stop.
+class RunObserver {
+public:
+  virtual ~RunObserver() = default;
+  virtual void on_start(const System&, std::int64_t /*first_step*/) {}
+  virtual void on_step(const System&, std::int64_t /*completed_steps*/) {}
+  virtual void on_finish(const System&, std::int64_t /*completed_steps*/) {}
+  virtual bool stop_requested() const { return false; }
+};
+
+class Scheduler {
+public:
+  Scheduler(System& system, const RunConfig& run, Log log = {});
+
+  /// Stability guards of every module (throws ConfigError) and the initial geometry update.
+  void initialise();
+  /// One time step: the phases of docs/timestep.md, in order, each timed.
+  void step();
+  /// Runs `steps` steps (initialise() first if not done), calling the observer after each.
+  void run(std::int64_t steps, RunObserver* observer = nullptr);
+
+  std::int64_t completed_steps() const { return step_; }
+  const std::array<double, phase_count>& phase_seconds() const { return seconds_; }
+  double total_seconds() const;
+  /// Per-phase timing table (phase, seconds, percent, ms per step).
+  std::string timing_table() const;
+
+private:
+  void check_finite();
+  System& sys_;
+  RunConfig run_;
+  Log log_;
+  std::int64_t step_ = 0;
+  bool initialised_ = false;
+  std::array<double, phase_count> seconds_{};
+  RunObserver* observer_ = nullptr;
+  std::vector<ElasticBody*> body_ptrs_;
+};
+
+} // namespace capsim

@@ -1,0 +1,38 @@
+// capsim/interfaces/adhesion.hpp -- the abstract adhesion model between two bodies.
+//
+// An adhesion instance joins body A (e.g. the capsule, its adhesive_nodes()) and body B (the
+// substrate). Once per step the scheduler calls compute_forces(): the model adds its forces to
+// both bodies' external-force accumulators (equal and opposite) and *decides* any topology
+// change (Bell bonds forming or breaking) without applying it; apply_topology() at the end of
+// the step commits the decisions, so no phase ever sees a half-updated bond list.
+// Models stateless in topology (Morse) implement apply_topology() as a no-op.
+#pragma once
+
+#include <capsim/interfaces/common.hpp>
+#include <capsim/interfaces/elastic_body.hpp>
+
+#include <cstddef>
+#include <string_view>
+
+namespace capsim {
+
+class Adhesion {
+public:
+  virtual ~Adhesion() = default;
+  virtual std::string_view model() const = 0;
+
+  /// Called once when the scene is built, before any step.
+  virtual void bind(ElasticBody& a, ElasticBody& b) = 0;
+  /// Adds forces to a.nodes().f* and b.nodes().f*; decides pending topology changes.
+  virtual void compute_forces(const StepInfo& step) = 0;
+  /// Commits the topology changes decided in compute_forces() of the same step.
+  virtual void apply_topology(const StepInfo& step) = 0;
+
+  /// Interaction energy of the current configuration [m dx^2/dt^2].
+  virtual double energy() const = 0;
+  virtual void report(GroupReport& report, const Units& units) const = 0;
+  virtual void observe(Observables& out) const = 0;
+  virtual std::size_t memory_bytes() const = 0;
+};
+
+} // namespace capsim

@@ -1,0 +1,94 @@
+// capsim/interfaces/elastic_body.hpp -- the abstract elastic body (lattice-spring solid).
+//
+// A body owns its nodes as a structure of arrays (NodeSet): positions, velocities, and an
+// external-force accumulator that other modules add to (hydrodynamic forces from the coupling,
+// bond and repulsion forces from adhesion). The scheduler clears the accumulator at the start
+// of each step; advance() integrates Newton's equations over one fluid step with the internal
+// (spring) forces re-evaluated at every stage and the external forces held fixed.
+//
+// Surfaces are what the fluid sees: lists of triangles or quads over the node indices, each
+// oriented so that the right-handed normal points into the fluid on that side (outward for a
+// capsule's outer layer, inward -- into the enclosed fluid -- for its inner layer, up for a
+// substrate's top face).
+#pragma once
+
+#include <capsim/interfaces/common.hpp>
+#include <capsim/core/units.hpp>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace capsim {
+
+struct NodeSet {
+  std::vector<double> x, y, z;    ///< positions [dx]
+  std::vector<double> vx, vy, vz; ///< velocities [dx/dt]
+  std::vector<double> fx, fy, fz; ///< external force accumulator [m dx/dt^2]
+  std::vector<std::uint8_t> fixed; ///< 1: node held in place (e.g. substrate bottom layer)
+
+  std::size_t size() const { return x.size(); }
+  void resize(std::size_t n) {
+    for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz}) v->assign(n, 0.0);
+    fixed.assign(n, 0);
+  }
+  void clear_forces() {
+    std::fill(fx.begin(), fx.end(), 0.0);
+    std::fill(fy.begin(), fy.end(), 0.0);
+    std::fill(fz.begin(), fz.end(), 0.0);
+  }
+  std::size_t memory_bytes() const { return size() * (9 * sizeof(double) + 1); }
+};
+
+struct Surface {
+  std::string name;          ///< "outer", "inner", "top", ...
+  int vertices_per_face = 3; ///< 3: triangles, 4: quads
+  std::vector<std::int32_t> faces; ///< vertices_per_face node indices per face, fluid-side normal
+  std::size_t face_count() const { return faces.size() / std::size_t(vertices_per_face); }
+};
+
+class ElasticBody {
+public:
+  explicit ElasticBody(std::string name) : name_(std::move(name)) {}
+  virtual ~ElasticBody() = default;
+  ElasticBody(const ElasticBody&) = delete;
+  ElasticBody& operator=(const ElasticBody&) = delete;
+
+  const std::string& name() const { return name_; }
+  virtual std::string_view model() const = 0;
+
+  NodeSet& nodes() { return nodes_; }
+  const NodeSet& nodes() const { return nodes_; }
+  virtual std::span<const Surface> surfaces() const = 0;
+  /// Nodes of the layer that adhesion acts on (capsule: outer layer; substrate: configurable).
+  virtual std::span<const std::int32_t> adhesive_nodes() const = 0;
+  /// Mass of one node [m]; the paper's M = 1.
+  virtual double node_mass() const = 0;
+
+  /// Before a run: throws ConfigError (naming the parameter, the largest stable value or the
+  /// sub-cycling that would be stable) if the time step would make the integrator unstable.
+  virtual void check_stability(double dt) const = 0;
+  /// Integrates one fluid step with the external forces held fixed.
+  virtual void advance(const StepInfo& step) = 0;
+
+  virtual double elastic_energy() const = 0;
+  double kinetic_energy() const;
+  /// Scans positions and velocities for NaN/Inf; returns the first bad node or -1.
+  std::int64_t find_non_finite() const;
+
+  virtual void report(GroupReport& report, const Units& units) const = 0;
+  virtual void observe(Observables& out) const = 0;
+  virtual std::size_t memory_bytes() const = 0;
+
+protected:
+  NodeSet nodes_;
+
+private:
+  std::string name_;
+};
+
+} // namespace capsim
