@@ -6,6 +6,11 @@ set(CAPSIM_CORE_SOURCES
   src/units.cpp
   src/registry.cpp
   src/elastic_body.cpp
+  src/scene.cpp
+  src/scheduler.cpp
+  src/files.cpp
+  src/vtk.cpp
+  src/output.cpp
 )
 add_library(capsim_core ${CAPSIM_CORE_SOURCES})
 add_library(capsim::core ALIAS capsim_core)

@@ -57,13 +57,16 @@ enum class Phase : int {
 const char* to_string(Phase p);
 inline constexpr int phase_count = static_cast<int>(Phase::count_);
 
-/// Called by Scheduler::run after each step's physics; writes outputs, may ask to stop.
+class Scheduler;
+
+/// Called by Scheduler::run in the output phase of every step (it decides itself whether the
+/// step is an output step); writes outputs and may ask the run to stop early.
 class RunObserver {
 public:
   virtual ~RunObserver() = default;
-  virtual void on_start(const System&, std::int64_t /*first_step*/) {}
-  virtual void on_step(const System&, std::int64_t /*completed_steps*/) {}
-  virtual void on_finish(const System&, std::int64_t /*completed_steps*/) {}
+  virtual void on_start(const Scheduler&) {}
+  virtual void on_step(const Scheduler&) {}
+  virtual void on_finish(const Scheduler&) {}
   virtual bool stop_requested() const { return false; }
 };
 
@@ -79,6 +82,10 @@ public:
   void run(std::int64_t steps, RunObserver* observer = nullptr);
 
   std::int64_t completed_steps() const { return step_; }
+  const System& system() const { return sys_; }
+  const RunConfig& run_config() const { return run_; }
+  /// Fluid lattice updates per second over the run so far (0 without a fluid) [cells/s].
+  double lattice_updates_per_second() const;
   const std::array<double, phase_count>& phase_seconds() const { return seconds_; }
   double total_seconds() const;
   /// Per-phase timing table (phase, seconds, percent, ms per step).
@@ -93,6 +100,7 @@ private:
   bool initialised_ = false;
   std::array<double, phase_count> seconds_{};
   RunObserver* observer_ = nullptr;
+  Observables scratch_;
   std::vector<ElasticBody*> body_ptrs_;
 };
 

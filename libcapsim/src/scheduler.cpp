@@ -1,0 +1,237 @@
+#include <capsim/core/error.hpp>
+#include <capsim/core/scheduler.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <omp.h>
+
+namespace capsim {
+
+const char* to_string(Phase p) {
+  switch (p) {
+  case Phase::clear_forces: return "clear_forces";
+  case Phase::fluid_boundaries: return "fluid_boundaries";
+  case Phase::fluid_collide_stream: return "fluid_collide_stream";
+  case Phase::hydrodynamic_forces: return "hydrodynamic_forces";
+  case Phase::adhesion_forces: return "adhesion_forces";
+  case Phase::solid_advance: return "solid_advance";
+  case Phase::adhesion_topology: return "adhesion_topology";
+  case Phase::geometry_update: return "geometry_update";
+  case Phase::checks: return "checks";
+  case Phase::output: return "output";
+  case Phase::count_: break;
+  }
+  return "?";
+}
+
+ElasticBody* System::body(const std::string& name) const {
+  for (const auto& b : bodies)
+    if (b->name() == name) return b.get();
+  return nullptr;
+}
+
+std::size_t System::memory_bytes() const {
+  std::size_t n = 0;
+  if (fluid) n += fluid->memory_bytes();
+  for (const auto& b : bodies) n += b->memory_bytes();
+  if (coupling) n += coupling->memory_bytes();
+  for (const auto& a : adhesion) n += a->memory_bytes();
+  return n;
+}
+
+namespace {
+template <class Info>
+std::size_t estimate(const Info& info, const ModuleSpec& spec) {
+  return info.memory_estimate ? info.memory_estimate(spec.params) : 0;
+}
+std::string gib(std::size_t bytes) { return fmt::format("{:.3f} GiB", double(bytes) / double(1u << 30)); }
+} // namespace
+
+std::size_t estimate_memory(const Scene& scene, const Registry& registry) {
+  std::size_t n = 0;
+  if (scene.fluid) n += estimate(registry.fluid(scene.fluid->model), *scene.fluid);
+  for (const auto& b : scene.bodies) n += estimate(registry.body(b.model), b);
+  if (scene.coupling) n += estimate(registry.coupling(scene.coupling->model), *scene.coupling);
+  for (const auto& a : scene.adhesion) n += estimate(registry.adhesion(a.model), a);
+  return n;
+}
+
+std::unique_ptr<System> build_system(const Scene& scene, const Registry& registry, const Log& log,
+                                     std::size_t memory_limit) {
+  const std::size_t need = estimate_memory(scene, registry);
+  if (need > memory_limit)
+    throw ConfigError("(scene)", gib(need), "at most " + gib(memory_limit), "bytes",
+                      "the scene would need more memory than the limit; reduce the sizes");
+  auto sys = std::make_unique<System>(scene.make_units());
+  auto ctx = [&](const ModuleSpec& m) {
+    BuildContext c;
+    c.name = m.name;
+    c.key_path = m.key_path;
+    c.units = &sys->units;
+    c.seed = scene.run.seed;
+    c.threads = scene.run.threads;
+    c.log = &log;
+    return c;
+  };
+  if (scene.fluid) {
+    log.info(fmt::format("fluid: model '{}'", scene.fluid->model));
+    sys->fluid = registry.fluid(scene.fluid->model).create(scene.fluid->params, ctx(*scene.fluid));
+  }
+  for (const auto& b : scene.bodies) {
+    log.info(fmt::format("body '{}': model '{}'", b.name, b.model));
+    sys->bodies.push_back(registry.body(b.model, b.key_path + ".model").create(b.params, ctx(b)));
+  }
+  if (scene.coupling) {
+    log.info(fmt::format("coupling: model '{}'", scene.coupling->model));
+    sys->coupling = registry.coupling(scene.coupling->model).create(scene.coupling->params, ctx(*scene.coupling));
+    std::vector<ElasticBody*> ptrs;
+    for (auto& b : sys->bodies) ptrs.push_back(b.get());
+    sys->coupling->bind(*sys->fluid, ptrs);
+  }
+  for (const auto& a : scene.adhesion) {
+    log.info(fmt::format("adhesion '{}': model '{}' between '{}' and '{}'", a.name, a.model, a.body_a, a.body_b));
+    auto model = registry.adhesion(a.model, a.key_path + ".model").create(a.params, ctx(a));
+    ElasticBody* ba = sys->body(a.body_a);
+    ElasticBody* bb = sys->body(a.body_b);
+    if (!ba || !bb) throw ConfigError(a.key_path + ".between", a.body_a + ", " + a.body_b, "names of bodies in the scene", "", "unknown body");
+    model->bind(*ba, *bb);
+    sys->adhesion.push_back(std::move(model));
+    sys->adhesion_names.push_back(a.name);
+  }
+  return sys;
+}
+
+GroupReport collect_groups(const System& system) {
+  GroupReport r;
+  if (system.fluid) system.fluid->report(r, system.units);
+  for (const auto& b : system.bodies) b->report(r, system.units);
+  if (system.coupling) system.coupling->report(r, system.units);
+  for (const auto& a : system.adhesion) a->report(r, system.units);
+  return r;
+}
+
+Scheduler::Scheduler(System& system, const RunConfig& run, Log log)
+    : sys_(system), run_(run), log_(std::move(log)) {
+  for (auto& b : sys_.bodies) body_ptrs_.push_back(b.get());
+}
+
+void Scheduler::initialise() {
+  if (initialised_) return;
+  for (const auto* b : body_ptrs_) b->check_stability(1.0);
+  if (sys_.coupling) sys_.coupling->update_geometry({step_, 1.0, run_.threads}, sys_.links);
+  initialised_ = true;
+}
+
+// The step, phase by phase. docs/timestep.md is this function written as pseudocode; keep the
+// two identical.
+void Scheduler::step() {
+  using clock = std::chrono::steady_clock;
+  const StepInfo info{step_, 1.0, run_.threads};
+  auto t = clock::now();
+  auto lap = [&](Phase p) {
+    const auto now = clock::now();
+    seconds_[static_cast<int>(p)] += std::chrono::duration<double>(now - t).count();
+    t = now;
+  };
+  Fluid* fluid = sys_.fluid.get();
+  BoundaryLinks* links = sys_.coupling ? &sys_.links : nullptr;
+
+  // 1. clear_forces: external-force accumulators of every body := 0
+  for (auto* b : body_ptrs_) b->nodes().clear_forces();
+  lap(Phase::clear_forces);
+  // 2. fluid_boundaries: moving bounce-back on walls and body links; momentum per link recorded
+  if (fluid) fluid->apply_boundaries(info, links);
+  lap(Phase::fluid_boundaries);
+  // 3. fluid_collide_stream: one LBM update
+  if (fluid) fluid->collide_stream(info);
+  lap(Phase::fluid_collide_stream);
+  // 4. hydrodynamic_forces: link momenta of phase 2 -> forces on body nodes
+  if (sys_.coupling) sys_.coupling->hydrodynamic_forces(info, sys_.links);
+  lap(Phase::hydrodynamic_forces);
+  // 5. adhesion_forces: bond and repulsion forces on both bodies; topology changes decided
+  for (auto& a : sys_.adhesion) a->compute_forces(info);
+  lap(Phase::adhesion_forces);
+  // 6. solid_advance: every body integrates one fluid step with the forces held fixed
+  for (auto* b : body_ptrs_) b->advance(info);
+  lap(Phase::solid_advance);
+  // 7. adhesion_topology: the decisions of phase 5 are applied
+  for (auto& a : sys_.adhesion) a->apply_topology(info);
+  lap(Phase::adhesion_topology);
+  // 8. geometry_update: links, solid cells and uncovered cells from the new body positions
+  if (sys_.coupling) sys_.coupling->update_geometry(info, sys_.links);
+  lap(Phase::geometry_update);
+  ++step_;
+  // 9. checks: every check_interval steps, scan every module for NaN/Inf
+  if (step_ % run_.check_interval == 0) check_finite();
+  lap(Phase::checks);
+  // 10. output: the observer writes what is due at this step
+  if (observer_) observer_->on_step(*this);
+  lap(Phase::output);
+}
+
+void Scheduler::check_finite() {
+  if (sys_.fluid) {
+    const std::int64_t c = sys_.fluid->find_non_finite();
+    if (c >= 0) {
+      const auto e = sys_.fluid->extent();
+      const std::int64_t x = c % e.nx, y = (c / e.nx) % e.ny, z = c / (std::int64_t(e.nx) * e.ny);
+      const auto f = sys_.fluid->fields();
+      throw NumericalInstability(step_, "checks", std::string(sys_.fluid->model()),
+                                 fmt::format("cell ({}, {}, {})", x, y, z), f.rho[std::size_t(c)],
+                                 "fluid density or velocity is NaN/Inf; reduce the driving "
+                                 "(wall velocity, body force) or raise tau");
+    }
+  }
+  for (const auto* b : body_ptrs_) {
+    const std::int64_t n = b->find_non_finite();
+    if (n >= 0) {
+      const auto& nd = b->nodes();
+      throw NumericalInstability(step_, "checks", b->name() + " (" + std::string(b->model()) + ")",
+                                 fmt::format("node {}", n), nd.x[std::size_t(n)],
+                                 "node position or velocity is NaN/Inf; the solid time step may "
+                                 "be unstable (stiffer springs need substeps)");
+    }
+  }
+}
+
+void Scheduler::run(std::int64_t steps, RunObserver* observer) {
+  initialise();
+  if (run_.threads > 0) omp_set_num_threads(run_.threads);
+  observer_ = observer;
+  if (observer_) observer_->on_start(*this);
+  const std::int64_t end = step_ + steps;
+  while (step_ < end) {
+    step();
+    if (observer_ && observer_->stop_requested()) break;
+  }
+  if (observer_) observer_->on_finish(*this);
+  observer_ = nullptr;
+}
+
+double Scheduler::total_seconds() const {
+  double s = 0;
+  for (double x : seconds_) s += x;
+  return s;
+}
+
+double Scheduler::lattice_updates_per_second() const {
+  if (!sys_.fluid) return 0;
+  const double t = seconds_[int(Phase::fluid_boundaries)] + seconds_[int(Phase::fluid_collide_stream)];
+  return t > 0 ? double(sys_.fluid->extent().cells()) * double(step_) / t : 0;
+}
+
+std::string Scheduler::timing_table() const {
+  const double total = total_seconds();
+  std::string s = fmt::format("{:<22} {:>12} {:>8} {:>12}\n", "phase", "seconds", "share", "ms/step");
+  for (int p = 0; p < phase_count; ++p) {
+    const double sec = seconds_[p];
+    s += fmt::format("{:<22} {:>12.4f} {:>7.1f}% {:>12.5f}\n", to_string(Phase(p)), sec,
+                     total > 0 ? 100 * sec / total : 0.0, step_ > 0 ? 1e3 * sec / double(step_) : 0.0);
+  }
+  s += fmt::format("{:<22} {:>12.4f} {:>7.1f}% {:>12.5f}\n", "total", total, 100.0,
+                   step_ > 0 ? 1e3 * total / double(step_) : 0.0);
+  return s;
+}
+
+} // namespace capsim
