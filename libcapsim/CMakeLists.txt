@@ -12,12 +12,14 @@ set(CAPSIM_CORE_SOURCES
   src/vtk.cpp
   src/output.cpp
 )
+configure_file(version.hpp.in ${CMAKE_BINARY_DIR}/generated/include/capsim/core/version.hpp @ONLY)
 add_library(capsim_core ${CAPSIM_CORE_SOURCES})
 add_library(capsim::core ALIAS capsim_core)
 set_target_properties(capsim_core PROPERTIES EXPORT_NAME core OUTPUT_NAME capsim_core)
 target_compile_features(capsim_core PUBLIC cxx_std_20)
 target_include_directories(capsim_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated/include>
   $<BUILD_INTERFACE:${CAPSIM_RANDOM123_INCLUDE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # yaml-cpp and nlohmann_json stay private: no public header includes them.
@@ -28,3 +30,5 @@ install(TARGETS capsim_core EXPORT capsimTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CMAKE_BINARY_DIR}/generated/include/capsim/core/version.hpp
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/capsim/core)

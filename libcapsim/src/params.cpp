@@ -32,7 +32,7 @@ std::string format_value(const ParamValue& v) {
 namespace {
 std::string bound(double v) {
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  return fmt::format("{}", v);
+  return fmt::format("{:g}", v);
 }
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);

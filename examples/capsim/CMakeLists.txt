@@ -1,0 +1,17 @@
+# The capsim driver. Builds in-tree and standalone against an installed capsim:
+#   cmake -S examples/capsim -B build-driver -DCMAKE_PREFIX_PATH=<prefix>
+cmake_minimum_required(VERSION 3.22)
+project(capsim_driver LANGUAGES CXX)
+if(NOT TARGET capsim::capsim)
+  find_package(capsim REQUIRED)
+endif()
+add_executable(capsim_driver main.cpp)
+set_target_properties(capsim_driver PROPERTIES OUTPUT_NAME capsim)
+target_compile_features(capsim_driver PRIVATE cxx_std_20)
+target_link_libraries(capsim_driver PRIVATE capsim::capsim)
+if(TARGET capsim_warnings)
+  target_link_libraries(capsim_driver PRIVATE capsim_warnings)
+endif()
+if(PROJECT_IS_TOP_LEVEL)
+  install(TARGETS capsim_driver RUNTIME DESTINATION bin)
+endif()

@@ -1,0 +1,275 @@
+// capsim -- the command-line driver, and the example to copy when you write your own.
+//
+//   capsim run SCENE.yaml [--out DIR] [--set key.path=value ...] [--steps N] [--threads N]
+//   capsim check SCENE.yaml [--set ...]     validate, print groups and memory; runs nothing
+//   capsim modules [NAME]                    list modules, or one module's parameter table
+//   capsim bench NAME [ARGS...]              run a module's benchmark (`capsim bench` lists)
+//
+// Exit codes: 0 success, 2 bad input (usage or scene), 3 numerical failure, 4 I/O error,
+// 1 anything else. Every failure prints one paragraph to stderr, never a stack trace.
+//
+// The program is short on purpose: a driver only (1) fills a Registry with the modules it
+// knows, (2) loads a Scene, (3) builds the System the scene names, (4) hands it to the
+// Scheduler with the observers it wants (output files, a progress line), and (5) reports.
+#include <capsim/capsim.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fmt/format.h>
+#include <iostream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+
+constexpr int kExitOk = 0, kExitOther = 1, kExitInput = 2, kExitNumerical = 3, kExitIo = 4;
+
+struct Args {
+  std::string command, scene, out, name;
+  std::vector<std::string> sets, rest;
+  long long steps = -1, threads = -1;
+  bool quiet = false;
+};
+
+[[noreturn]] void usage_error(const std::string& msg) { throw capsim::ConfigError("command line", "", "see `capsim --help`", "", msg); }
+
+void print_help() {
+  std::cout << "capsim " << capsim::version() << " -- elastic capsules in flow over compliant adhesive substrates\n\n"
+               "usage:\n"
+               "  capsim run SCENE.yaml [--out DIR] [--set key.path=value ...] [--steps N] [--threads N] [--quiet]\n"
+               "  capsim check SCENE.yaml [--set key.path=value ...]\n"
+               "  capsim modules [NAME]\n"
+               "  capsim bench [NAME [ARGS...]]\n"
+               "  capsim version\n\n"
+               "exit codes: 0 ok, 2 bad input, 3 numerical failure, 4 I/O error, 1 other\n";
+}
+
+Args parse(int argc, char** argv) {
+  Args a;
+  if (argc < 2) usage_error("no command given");
+  a.command = argv[1];
+  for (int i = 2; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage_error("option " + s + " needs a value");
+      return argv[++i];
+    };
+    auto number = [&](const std::string& v) {
+      char* end = nullptr;
+      const long long n = std::strtoll(v.c_str(), &end, 10);
+      if (!end || *end || n < 0) usage_error("option " + s + " needs a non-negative integer, got '" + v + "'");
+      return n;
+    };
+    if (a.command == "bench") {
+      if (a.name.empty() && s.rfind("--", 0) != 0) a.name = s;
+      else a.rest.push_back(s);
+    } else if (s == "--out") a.out = value();
+    else if (s == "--set") a.sets.push_back(value());
+    else if (s == "--steps") a.steps = number(value());
+    else if (s == "--threads") a.threads = number(value());
+    else if (s == "--quiet") a.quiet = true;
+    else if (s.rfind("--", 0) == 0) usage_error("unknown option " + s);
+    else if (a.command == "modules" && a.name.empty()) a.name = s;
+    else if (a.scene.empty()) a.scene = s;
+    else usage_error("unexpected argument '" + s + "'");
+  }
+  return a;
+}
+
+void print_groups(const capsim::GroupReport& r) {
+  std::cout << "dimensionless groups and key numbers:\n";
+  for (const auto& g : r.groups()) {
+    std::cout << fmt::format("  {:<18} {:>12.4g}   {}\n", g.name, g.value, g.meaning);
+    if (g.level == capsim::Group::Level::Warning) std::cout << "    WARNING: " << g.advice << "\n";
+  }
+}
+
+void print_units(const capsim::Units& u) {
+  std::cout << fmt::format("units: dx = {:.4g} m, dt = {:.4g} s, nu = {:.4g} m^2/s, rho = {:.4g} kg/m^3 (tau = {})\n",
+                           u.dx(), u.dt(), u.nu(), u.rho(), u.tau());
+}
+
+/// Progress line on a terminal: step, percent, steps/s, ETA. Quiet when stdout is not a tty.
+class Progress : public capsim::RunObserver {
+public:
+  Progress(long long total, bool enabled) : total_(total), enabled_(enabled && ::isatty(1)) {}
+  void on_start(const capsim::Scheduler& s) override { first_ = s.completed_steps(); t0_ = last_ = clock::now(); }
+  void on_step(const capsim::Scheduler& s) override {
+    if (!enabled_) return;
+    const auto now = clock::now();
+    if (std::chrono::duration<double>(now - last_).count() < 0.5) return;
+    last_ = now;
+    print(s.completed_steps(), now);
+  }
+  void on_finish(const capsim::Scheduler& s) override {
+    if (enabled_) {
+      print(s.completed_steps(), clock::now());
+      std::cout << "\n";
+    }
+  }
+
+private:
+  using clock = std::chrono::steady_clock;
+  void print(long long step, clock::time_point now) {
+    const double el = std::chrono::duration<double>(now - t0_).count();
+    const double rate = el > 0 ? double(step - first_) / el : 0;
+    const double eta = rate > 0 ? double(first_ + total_ - step) / rate : 0;
+    std::cout << fmt::format("\rstep {:>10} / {}  {:5.1f}%  {:9.1f} steps/s  ETA {:7.1f} s ", step,
+                             first_ + total_, total_ ? 100.0 * double(step - first_) / double(total_) : 100.0, rate, eta)
+              << std::flush;
+  }
+  long long total_, first_ = 0;
+  bool enabled_;
+  clock::time_point t0_, last_;
+};
+
+/// Runs several observers as one.
+class Observers : public capsim::RunObserver {
+public:
+  explicit Observers(std::vector<capsim::RunObserver*> list) : list_(std::move(list)) {}
+  void on_start(const capsim::Scheduler& s) override { for (auto* o : list_) o->on_start(s); }
+  void on_step(const capsim::Scheduler& s) override { for (auto* o : list_) o->on_step(s); }
+  void on_finish(const capsim::Scheduler& s) override { for (auto* o : list_) o->on_finish(s); }
+  bool stop_requested() const override {
+    for (auto* o : list_) if (o->stop_requested()) return true;
+    return false;
+  }
+
+private:
+  std::vector<capsim::RunObserver*> list_;
+};
+
+capsim::Log stderr_log(bool quiet) {
+  return capsim::Log([quiet](capsim::LogLevel level, std::string_view msg) {
+    if (level == capsim::LogLevel::Debug || (quiet && level == capsim::LogLevel::Info)) return;
+    std::cerr << (level == capsim::LogLevel::Warning ? "warning: " : "") << msg << "\n";
+  });
+}
+
+int cmd_modules(const capsim::Registry& reg, const Args& a) {
+  if (a.name.empty()) {
+    std::cout << fmt::format("{:<10} {:<16} {}\n", "kind", "name", "summary");
+    for (const auto& e : reg.list()) std::cout << fmt::format("{:<10} {:<16} {}\n", capsim::to_string(e.kind), e.name, e.summary);
+    return kExitOk;
+  }
+  const auto* e = reg.find(a.name);
+  if (!e) {
+    std::string valid;
+    for (const auto& x : reg.list()) valid += (valid.empty() ? "" : ", ") + x.name;
+    throw capsim::ConfigError("modules NAME", "'" + a.name + "'", "one of: " + valid, "", "unknown module");
+  }
+  std::cout << fmt::format("{} module '{}': {}\n", capsim::to_string(e->kind), e->name, e->summary);
+  if (!e->doc.empty()) std::cout << "\n" << e->doc << "\n";
+  std::cout << fmt::format("\n{:<22} {:<8} {:<14} {:<28} {:<12} {}\n", "key", "type", "default", "allowed", "unit", "description");
+  for (const auto& p : e->schema->specs())
+    std::cout << fmt::format("{:<22} {:<8} {:<14} {:<28} {:<12} {}\n", p.key, capsim::to_string(p.type),
+                             p.required ? "(required)" : capsim::format_value(p.default_value), p.allowed(), p.unit, p.doc);
+  return kExitOk;
+}
+
+capsim::Scene load(const capsim::Registry& reg, const Args& a) {
+  if (a.scene.empty()) usage_error("no scene file given");
+  std::vector<std::string> sets = a.sets;
+  if (a.steps >= 0) sets.push_back("run.steps=" + std::to_string(a.steps));
+  if (a.threads >= 0) sets.push_back("run.threads=" + std::to_string(a.threads));
+  if (!a.out.empty()) sets.push_back("output.dir=" + a.out);
+  return capsim::load_scene_file(a.scene, reg, sets);
+}
+
+int cmd_check(const capsim::Registry& reg, const Args& a) {
+  const capsim::Scene scene = load(reg, a);
+  const std::size_t bytes = capsim::estimate_memory(scene, reg);
+  std::cout << "scene " << a.scene << ": valid\n";
+  std::cout << fmt::format("modules: fluid {}, bodies {}, coupling {}, adhesion {}\n",
+                           scene.fluid ? scene.fluid->model : "(none)", scene.bodies.size(),
+                           scene.coupling ? scene.coupling->model : "(none)", scene.adhesion.size());
+  print_units(scene.make_units());
+  std::cout << fmt::format("memory needed: {:.1f} MiB\n", double(bytes) / (1 << 20));
+  // Groups need built modules; building allocates, which `check` reports but does not run.
+  auto sys = capsim::build_system(scene, reg, capsim::Log{});
+  print_groups(capsim::collect_groups(*sys));
+  return kExitOk;
+}
+
+int cmd_run(const capsim::Registry& reg, const Args& a) {
+  const capsim::Scene scene = load(reg, a);
+  const capsim::Log log = stderr_log(a.quiet);
+  auto sys = capsim::build_system(scene, reg, log);
+  if (!a.quiet) {
+    print_units(sys->units);
+    print_groups(capsim::collect_groups(*sys));
+  }
+  capsim::Scheduler scheduler(*sys, scene.run, log);
+  capsim::io::OutputWriter output(scene, scene.output.dir);
+  Progress progress(scene.run.steps, scene.output.progress && !a.quiet);
+  Observers observers({&output, &progress});
+  try {
+    scheduler.run(scene.run.steps, &observers);
+  } catch (const capsim::Error& e) {
+    try {
+      output.write_summary(scheduler, std::string("failed: ") + e.what());
+    } catch (...) {
+    }
+    throw;
+  }
+  if (!a.quiet) std::cout << "\n" << scheduler.timing_table();
+  std::cout << fmt::format("completed {} steps in {:.2f} s ({:.1f} MLUPS); outputs in {}/\n", scheduler.completed_steps(),
+                           scheduler.total_seconds(), scheduler.lattice_updates_per_second() * 1e-6, scene.output.dir);
+  return kExitOk;
+}
+
+int cmd_bench(const capsim::Registry& reg, const Args& a) {
+  if (a.name.empty()) {
+    for (const auto& b : reg.benchmarks()) std::cout << fmt::format("{:<12} {}\n", b.name, b.summary);
+    return kExitOk;
+  }
+  const auto* b = reg.benchmark(a.name);
+  if (!b) {
+    std::string valid;
+    for (const auto& x : reg.benchmarks()) valid += (valid.empty() ? "" : ", ") + x.name;
+    throw capsim::ConfigError("bench NAME", "'" + a.name + "'", "one of: " + valid, "", "unknown benchmark");
+  }
+  return b->run(a.rest, std::cout);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  try {
+    if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" || std::string(argv[1]) == "help")) {
+      print_help();
+      return kExitOk;
+    }
+    const Args a = parse(argc, argv);
+    // 1. The registry: every module built into this libcapsim. Your own modules go here too.
+    capsim::Registry registry;
+    capsim::register_builtin_modules(registry);
+    if (a.command == "run") return cmd_run(registry, a);
+    if (a.command == "check") return cmd_check(registry, a);
+    if (a.command == "modules") return cmd_modules(registry, a);
+    if (a.command == "bench") return cmd_bench(registry, a);
+    if (a.command == "version") {
+      std::cout << "capsim " << capsim::version() << "\n";
+      return kExitOk;
+    }
+    usage_error("unknown command '" + a.command + "'");
+  } catch (const capsim::ConfigError& e) {
+    std::cerr << "capsim: error in input: " << e.what() << "\n";
+    return kExitInput;
+  } catch (const capsim::NumericalInstability& e) {
+    std::cerr << "capsim: the run failed numerically: " << e.what()
+              << "\nOutputs written up to the last good interval are kept.\n";
+    return kExitNumerical;
+  } catch (const capsim::IoError& e) {
+    std::cerr << "capsim: I/O error: " << e.what() << "\n";
+    return kExitIo;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "capsim: out of memory (reduce the scene's sizes)\n";
+    return kExitOther;
+  } catch (const std::exception& e) {
+    std::cerr << "capsim: error: " << e.what() << "\n";
+    return kExitOther;
+  }
+}

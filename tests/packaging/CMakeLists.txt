@@ -1,0 +1,15 @@
+# Packaging test: install capsim into a scratch prefix, then configure, build and run the
+# standalone C++ example against it with find_package(capsim).
+set(CAPSIM_PACKAGING_EXAMPLES capsim)
+if(TARGET capsim::lbm_d3q19)
+  list(APPEND CAPSIM_PACKAGING_EXAMPLES couette)
+endif()
+add_test(NAME packaging:install_and_build_example
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${CMAKE_BINARY_DIR}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
+    -DGENERATOR=${CMAKE_GENERATOR}
+    "-DEXAMPLES=${CAPSIM_PACKAGING_EXAMPLES}"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_and_build.cmake)
+set_tests_properties(packaging:install_and_build_example PROPERTIES LABELS "packaging" TIMEOUT 600)
