@@ -34,6 +34,7 @@ capsim_module_option(LSM_SHELL lsm_shell "Capsule shell: triangulated lattice-sp
 capsim_module_option(LSM_SUBSTRATE lsm_substrate "Compliant substrate: cubic lattice-spring solid")
 capsim_module_option(ADHESION_BELL adhesion_bell "Stochastic Bell-model bonds with repulsion")
 capsim_module_option(ADHESION_MORSE adhesion_morse "Morse-potential adhesion")
+capsim_module_option(COUPLING_BOUNCE_BACK coupling_bounce_back "Moving linked bounce-back fluid-structure coupling")
 
 foreach(_m IN LISTS CAPSIM_ALL_MODULES)
   string(TOUPPER "${_m}" _M)
