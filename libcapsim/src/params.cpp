@@ -65,8 +65,8 @@ std::string ParamSpec::allowed() const {
   case ParamType::Real:
   case ParamType::Vec3: {
     std::string s = (type == ParamType::Int ? "integer in " : (type == ParamType::Vec3 ? "3 reals in " : ""));
-    s += fmt::format("{}{}, {}{}", min_exclusive ? "(" : "[", bound(min), bound(max),
-                     max_exclusive ? ")" : "]");
+    s += fmt::format("{}{}, {}{}", (min_exclusive || std::isinf(min)) ? "(" : "[", bound(min),
+                     bound(max), (max_exclusive || std::isinf(max)) ? ")" : "]");
     if (std::isinf(min) && std::isinf(max)) s = type == ParamType::Int ? "any integer" : "any finite real";
     return s;
   }

@@ -1,0 +1,26 @@
+# Adhesion model "bell": stochastic Bell bonds + repulsion (paper eqs. 2-6).
+include(${CMAKE_CURRENT_SOURCE_DIR}/common/adhesion_common.cmake)
+
+capsim_add_module(adhesion_bell
+  SOURCES src/bell.cpp src/bench.cpp src/register.cpp
+  REGISTER register_adhesion_bell
+  HEADERS capsim/adhesion/bell.hpp
+  DEPENDS capsim::adhesion_common)
+
+# `capsim bench adhesion` as a standalone executable.
+add_executable(capsim_bench_adhesion src/bench_main.cpp)
+target_link_libraries(capsim_bench_adhesion PRIVATE capsim::adhesion_bell capsim_warnings
+                                                    capsim_tuning)
+
+if(CAPSIM_BUILD_TESTS)
+  # Unit tests: rate laws and probabilities, pair search, parameters, registration.
+  capsim_add_test(test_adhesion_bell
+    SOURCES tests/test_bell_unit.cpp
+    LIBS capsim::adhesion_bell
+    LABELS unit)
+  # Statistics of the stochastic bonds (fixed seeds) and thread/restart determinism.
+  capsim_add_test(test_adhesion_bell_stats
+    SOURCES tests/test_bell_stats.cpp
+    LIBS capsim::adhesion_bell
+    LABELS validation)
+endif()

@@ -1,0 +1,248 @@
+// capsim/adhesion/bell.hpp -- stochastic Bell-model bonds plus non-specific repulsion
+// between a capsule (body A) and a substrate (body B). Registered as adhesion model "bell".
+//
+// What it models (paper sec. 2.1, eqs. 2-6; sec. 2.3)
+//   Every adhesive node i of A (the capsule's outer layer) and every adhesive node j of B
+//   (the substrate nodes that B's adhesive_nodes() exposes: the substrate module's "top" or
+//   "all" setting decides which) form a candidate pair when r = |x_i - x_j| < r_cut.
+//   * A bond is a Hookean spring, eq. 2:           U_b(r) = kappa/2 (r - l_eq)^2.
+//   * Every candidate pair feels the repulsion, eq. 3: U_s(r) = u_s exp(-r/l_s), r < r_cut,
+//     energy shifted by -U_s(r_cut) (force unchanged, jumps to 0 at r_cut).
+//   * Rupture rate (Bell), eq. 4:  k_r(r) = k_off exp[(r0 kappa/kT) (r - l_eq)].
+//   * Formation rate from detailed balance, eq. 5, k_f/k_r = (k_on/k_off) exp(-U_b/kT):
+//         k_f(r) = k_on exp[(r0 kappa/kT)(r - l_eq) - (kappa/kT)(r - l_eq)^2 / 2].
+//   * Per-step probabilities, eq. 6: w = 1 - exp(-k dt), evaluated as -expm1(-exp(log k dt))
+//     from log k (exact for k dt ~ 1e-300, exactly 1 for k dt > e^40, never NaN or inf).
+//   Each step (bonds are reshuffled every step, as in the paper): an existing bond ruptures
+//   with w_r(r); an unbonded candidate pair (r < r_cut) forms a bond with w_f(r). Formation
+//   happens only within r_cut; an existing bond stretched beyond r_cut is NOT cut: it keeps
+//   its spring force until it ruptures (k_r grows exponentially with the stretch). A bond
+//   formed in a step exerts force from the next step on. Decisions are made in
+//   compute_forces() and committed in apply_topology().
+//   Randomness: CounterRng(seed, streams::bond_rupture / streams::bond_formation), drawn at
+//   (step, entity = capsule_node << 32 | substrate_node): a pure function of the pair and the
+//   step, so the bond history is identical for any thread count and after a restart.
+//
+// Parameters (lattice units: dx = dt = node mass = 1; energy unit m dx^2/dt^2)
+//   kappa             [m/dt^2]   3.0e-7   bond spring constant (paper Table 1)
+//   l_eq              [dx]       2.0      bond rest length
+//   r_cut_factor      [1]        2.0      r_cut = r_cut_factor * l_eq (paper: r_cut = 2 l_eq)
+//   k_on              [1/dt]     1.0e-3   on-rate of an unstressed bond
+//   k_off             [1/dt]     1.67e-5  off-rate of an unstressed bond (paper 3.3e-6..1.67e-5)
+//   r0_kappa_over_kT  [1/dx]     0.9      r0 kappa/kT (the paper prints dx^2; it must be 1/dx)
+//   kappa_over_kT     [1/dx^2]   2.1      kappa/kT; NOT in the paper, needed by eq. 5. Default:
+//                                         kappa dx^2/(k_B T) with the paper's units (dx=0.8um,
+//                                         water, dt=1.07e-7 s) at T = 298 K (2.09 at 300 K). See
+//                                         docs/modules/adhesion_bell.md for its effect.
+//   u_s_over_kappa    [dx^2]     14.4     u_s = 14.4 kappa dx^2
+//   l_s               [dx]       0.75     repulsion length
+//   rupture_buffer    [events]   1000000  capacity of the rupture-event buffer (oldest kept)
+//
+// Scene (YAML):
+// clang-format off
+// adhesion: [{model: bell, between: [capsule, substrate], kappa: 3.0e-7, k_off: 1.67e-5, k_on: 1.0e-3}]
+// clang-format on
+//
+// References: G. I. Bell, Science 200, 618 (1978); D. A. Hammer and S. M. Apte, Biophys. J.
+// 63, 35 (1992); the paper reproduced here, sec. 2.1-2.3.
+#pragma once
+
+#include <capsim/adhesion/pair_search.hpp>
+#include <capsim/core/params.hpp>
+#include <capsim/core/rng.hpp>
+#include <capsim/interfaces/adhesion.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <iosfwd>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace capsim {
+class Registry;
+namespace modules {
+/// Registers adhesion model "bell" and benchmark "adhesion".
+void register_adhesion_bell(Registry &registry);
+} // namespace modules
+} // namespace capsim
+
+namespace capsim::adhesion {
+
+/// Parameters of the Bell model (see the header comment). C++ drivers may fill this with
+/// designated initialisers; BellAdhesion's constructor validates it against schema().
+struct BellParams {
+  double kappa = 3.0e-7;
+  double l_eq = 2.0;
+  double r_cut_factor = 2.0;
+  double k_on = 1.0e-3;
+  double k_off = 1.67e-5;
+  double r0_kappa_over_kT = 0.9;
+  double kappa_over_kT = 2.1;
+  double u_s_over_kappa = 14.4;
+  double l_s = 0.75;
+  std::int64_t rupture_buffer = 1000000;
+
+  double r_cut() const { return r_cut_factor * l_eq; }
+  static const Schema &schema();
+  /// Reads a validated ParamSet.
+  static BellParams from(const ParamSet &p);
+  /// Throws ConfigError (key `key_path`.<key>) for any value outside its schema range.
+  void validate(const std::string &key_path = "adhesion") const;
+};
+
+/// w = 1 - exp(-exp(log_k_dt)): the per-step probability of an event of rate k, from
+/// log(k dt). Accurate for tiny k dt (expm1), exactly 1 for k dt > e^40 (no exp overflow),
+/// in [0, 1] for every input; NaN input gives 0.
+inline double step_probability(double log_k_dt) noexcept {
+  if (!(log_k_dt < 40.0))
+    return log_k_dt >= 40.0 ? 1.0 : 0.0;
+  return -std::expm1(-std::exp(log_k_dt));
+}
+
+/// The rate laws, eqs. 4-5, in log space (no overflow for any finite r).
+struct BellRates {
+  double log_k_off, log_k_on; ///< log of the rates [1/dt] (-inf for a zero rate)
+  double l_eq, s, q;          ///< s = r0 kappa/kT [1/dx], q = kappa/kT [1/dx^2]
+
+  explicit BellRates(const BellParams &p)
+      : log_k_off(std::log(p.k_off)), log_k_on(std::log(p.k_on)), l_eq(p.l_eq),
+        s(p.r0_kappa_over_kT), q(p.kappa_over_kT) {}
+  /// log k_r(r), eq. 4.
+  double log_rupture(double r) const { return log_k_off + s * (r - l_eq); }
+  /// log k_f(r), eq. 5 solved for k_f; written d (s - q d / 2) so that no inf - inf occurs.
+  double log_formation(double r) const {
+    const double d = r - l_eq;
+    return log_k_on + d * (s - 0.5 * q * d);
+  }
+  double w_rupture(double r, double dt) const {
+    return step_probability(log_rupture(r) + std::log(dt));
+  }
+  double w_formation(double r, double dt) const {
+    return step_probability(log_formation(r) + std::log(dt));
+  }
+};
+
+/// One bond rupture, as seen from the capsule's contact centre (the centroid of the bond
+/// midpoints of all bonds that existed in that step).
+struct RuptureEvent {
+  std::int64_t step;           ///< step in which the bond broke
+  double dx, dy;               ///< bond midpoint minus contact centre, in x and y [dx]
+  double r;                    ///< sqrt(dx^2 + dy^2): distance from the contact centre [dx]
+  double length;               ///< bond length when it broke [dx]
+  std::int32_t a_node, b_node; ///< capsule and substrate node indices
+};
+
+class BellAdhesion final : public Adhesion {
+public:
+  /// Validates `params` (ConfigError names `key_path`.<key>).
+  BellAdhesion(const BellParams &params, std::uint64_t seed,
+               const std::string &key_path = "adhesion");
+
+  std::string_view model() const override { return "bell"; }
+  void bind(ElasticBody &a, ElasticBody &b) override;
+  void compute_forces(const StepInfo &step) override;
+  void apply_topology(const StepInfo &step) override;
+  /// Bond + repulsion energy of the configuration seen by the last compute_forces() (or by
+  /// form_all_bonds()/set_bonds(), which evaluate it without forces).
+  double energy() const override { return energy_; }
+  void report(GroupReport &report, const Units &units) const override;
+  /// bonds, bonds_formed / bonds_broken (since the previous observe() call), their running
+  /// totals, pairs_in_range, mean_bond_tension (kappa (r - l_eq), positive when stretched),
+  /// mean_bond_length, energy, ruptures_dropped.
+  void observe(Observables &out) const override;
+  std::size_t memory_bytes() const override;
+
+  const BellParams &params() const { return params_; }
+  const BellRates &rates() const { return rates_; }
+
+  // --- bond list (SoA, grouped by capsule node in adhesive-list order) -------------------
+  std::size_t bond_count() const { return bond_a_.size(); }
+  std::span<const std::int32_t> bond_nodes_a() const { return bond_a_; } ///< capsule node ids
+  std::span<const std::int32_t> bond_nodes_b() const { return bond_b_; } ///< substrate ids
+  /// Replaces the bond list (a checkpoint restart; order within one capsule node is kept, so
+  /// a list saved from bond_nodes_a/b() restores the run bit for bit). Throws Error for a pair
+  /// that is not (adhesive node of A, adhesive node of B) or appears twice.
+  void set_bonds(std::span<const std::int32_t> a_nodes, std::span<const std::int32_t> b_nodes);
+  /// Bonds every candidate pair within r_cut now (an initial condition: e.g. the benchmark,
+  /// or starting a contact from the fully bound state). Applied immediately.
+  void form_all_bonds();
+
+  // --- rupture events --------------------------------------------------------------------
+  /// Moves the buffered rupture events (oldest first) to the end of `out`; the buffer keeps
+  /// its capacity. When more than rupture_buffer events pile up undrained, the newest are
+  /// dropped and counted (ruptures_dropped).
+  void drain_ruptures(std::vector<RuptureEvent> &out);
+  std::size_t buffered_ruptures() const { return events_.size(); }
+
+  // --- counters --------------------------------------------------------------------------
+  std::int64_t formed_last_step() const { return formed_step_; }
+  std::int64_t broken_last_step() const { return broken_step_; }
+  std::int64_t formed_total() const { return formed_total_; }
+  std::int64_t broken_total() const { return broken_total_; }
+  std::int64_t pairs_in_range() const { return pairs_in_range_; }
+
+  /// Capsule nodes per parallel chunk (fixed: results do not depend on the thread count).
+  static constexpr std::size_t chunk_size = 16;
+
+private:
+  struct Chunk {
+    ForceBuffer b_force;
+    std::vector<std::int32_t> next_b_local, next_b; // surviving + new bonds, grouped by a
+    std::vector<RuptureEvent> events;               // absolute midpoints (x, y) in dx, dy
+    double energy = 0, tension = 0, length = 0, mid_x = 0, mid_y = 0;
+    std::int64_t bonds = 0, formed = 0, broken = 0, pairs = 0;
+    std::int64_t bad_a = -1, bad_b = -1;
+    double bad_value = 0;
+    void reset();
+  };
+  struct Scratch {
+    std::vector<std::int32_t> slot; // per B local index: bond index of the current A node
+  };
+
+  void process_chunk(Chunk &c, std::size_t begin, std::size_t end, const StepInfo &step,
+                     Scratch &scratch);
+  void rebuild_offsets();
+  void evaluate_energy_only();
+
+  BellParams params_;
+  BellRates rates_;
+  ExpRepulsion repulsion_;
+  CounterRng rng_rupture_, rng_formation_;
+  std::string key_path_;
+
+  ElasticBody *a_ = nullptr;
+  ElasticBody *b_ = nullptr;
+  std::vector<std::int32_t> a_ids_, b_ids_;           // adhesive node lists (local -> node)
+  std::vector<std::int32_t> a_local_of_, b_local_of_; // node -> local (-1: not adhesive)
+
+  // Current bonds, grouped by A local index: [off_[ia], off_[ia+1]).
+  std::vector<std::int32_t> bond_a_, bond_b_, bond_b_local_, off_;
+  // Decided in compute_forces, committed by apply_topology.
+  std::vector<std::int32_t> next_a_, next_b_, next_b_local_, next_count_;
+  std::vector<RuptureEvent> pending_events_;
+  bool pending_ = false;
+  std::int64_t pending_formed_ = 0, pending_broken_ = 0;
+
+  CellList cells_;
+  double log_dt_ = 0, w_r_bound_ = 1, w_f_bound_ = 1; // per-step constants (compute_forces)
+  std::vector<Chunk> chunks_;
+  std::vector<Scratch> scratch_;
+
+  std::vector<RuptureEvent> events_;
+  std::int64_t dropped_ = 0;
+  double energy_ = 0, mean_tension_ = 0, mean_length_ = 0;
+  std::int64_t pairs_in_range_ = 0, bonds_seen_ = 0;
+  std::int64_t formed_step_ = 0, broken_step_ = 0, formed_total_ = 0, broken_total_ = 0;
+  mutable std::int64_t formed_observed_ = 0, broken_observed_ = 0;
+};
+
+// --- benchmark -----------------------------------------------------------------------------
+/// `capsim bench adhesion` and the executable capsim_bench_adhesion. Arguments:
+///   --steps N (1000)  --threads T (OpenMP default)  --patch N (20: N x N capsule nodes)
+///   --sweep           table of equilibrium bond count vs kappa_over_kT instead of timing
+///   --sweep-steps N (6000)
+/// Writes a report to `out`; returns 0, or 2 for bad arguments.
+int run_adhesion_benchmark(const std::vector<std::string> &args, std::ostream &out);
+
+} // namespace capsim::adhesion

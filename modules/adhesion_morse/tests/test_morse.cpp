@@ -1,0 +1,106 @@
+// Unit tests of the Morse adhesion: the potential against its formula, both cut-off
+// treatments, parameter checks, registration, a single pair's forces.
+#include <capsim/adhesion/morse.hpp>
+#include <capsim/adhesion/point_body.hpp>
+
+#include <capsim/core/error.hpp>
+#include <capsim/core/registry.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace capsim;
+using namespace capsim::adhesion;
+
+TEST_CASE("Morse potential: formula, minimum, cut-off treatments") {
+  MorseParams p{};
+  const MorsePotential raw(p);
+  // U(r) = D[(1 - e)^2 - 1], e = exp(-(r - r0)/lambda).
+  for (double r : {0.5, 1.5, 2.0, 2.3, 3.0}) {
+    const double e = std::exp(-(r - p.r0) / p.lambda);
+    CHECK(raw.raw_energy(r) == Approx(p.D * ((1 - e) * (1 - e) - 1)).epsilon(1e-13));
+    const double h = 1e-6;
+    CHECK(raw.raw_force(r) == Approx(-(raw.raw_energy(r + h) - raw.raw_energy(r - h)) / (2 * h))
+                                  .epsilon(1e-7)
+                                  .margin(1e-8 * p.D / p.lambda));
+  }
+  CHECK(raw.raw_energy(p.r0) == Approx(-p.D));
+  CHECK(raw.raw_force(p.r0) == 0.0);
+  // Curvature at r0: 2D/lambda^2 = the Bell kappa 3e-7 with the defaults.
+  CHECK(2 * p.D / (p.lambda * p.lambda) == Approx(3e-7));
+
+  // shift_energy: U(r_cut^-) -> 0, force jumps by -U'(r_cut) (documented 0.072 D/dx).
+  const MorsePotential se(p);
+  CHECK(se.energy(p.r_cut * (1 - 1e-12)) == Approx(0.0).margin(1e-10 * p.D));
+  CHECK(se.energy(p.r_cut) == 0.0);
+  CHECK(se.force(p.r_cut) == 0.0);
+  CHECK(std::abs(se.force_jump()) / p.D == Approx(0.0719).epsilon(1e-3));
+  CHECK(se.force(p.r_cut * (1 - 1e-12)) == Approx(se.force_jump()).epsilon(1e-9));
+
+  // shift_force: energy and force continuous; well shallower by 0.18 D.
+  p.shift_force = true;
+  const MorsePotential sf(p);
+  CHECK(sf.energy(p.r_cut * (1 - 1e-12)) == Approx(0.0).margin(1e-10 * p.D));
+  CHECK(sf.force(p.r_cut * (1 - 1e-12)) == Approx(0.0).margin(1e-10 * p.D));
+  CHECK(sf.force_jump() == 0.0);
+  CHECK((sf.energy(p.r0) - raw.raw_energy(p.r0)) / p.D == Approx(0.180).epsilon(2e-3));
+  for (double r : {0.7, 2.2, 3.5}) {
+    const double h = 1e-6;
+    CHECK(sf.force(r) == Approx(-(sf.energy(r + h) - sf.energy(r - h)) / (2 * h))
+                             .epsilon(1e-7)
+                             .margin(1e-8 * p.D / p.lambda));
+  }
+  // Overlapping nodes: capped exponent, finite.
+  MorseParams tight{};
+  tight.lambda = 1e-3;
+  const MorsePotential t(tight);
+  CHECK(std::isfinite(t.energy(0.0)));
+  CHECK(std::isfinite(t.force(0.0)));
+}
+
+TEST_CASE("Morse parameters: r_cut must exceed r0, errors name the key") {
+  MorseParams p{};
+  p.r_cut = 1.5;
+  try {
+    MorseAdhesion m(p, "adhesion[1]");
+    FAIL("no ConfigError");
+  } catch (const ConfigError &e) {
+    CHECK(e.key_path() == "adhesion[1].r_cut");
+  }
+  p = MorseParams{};
+  p.lambda = -1;
+  CHECK_THROWS_AS(MorseAdhesion(p), ConfigError);
+  const Schema &s = MorseParams::schema();
+  CHECK_THROWS_AS(ParamSet::from(s, {{"cutoff", std::string("smooth")}}), ConfigError);
+  CHECK(MorseParams::from(ParamSet::from(s, {{"cutoff", std::string("shift_force")}})).shift_force);
+}
+
+TEST_CASE("Morse: a single pair, registration, observables") {
+  Registry reg;
+  modules::register_adhesion_morse(reg);
+  const auto &info = reg.adhesion("morse");
+  const BuildContext ctx{"adhesion[0]", "adhesion[0]", nullptr, 1, 1, nullptr};
+  auto model = info.create(ParamSet::from(info.schema, {}), ctx);
+  PointBody a("capsule"), b("substrate");
+  a.add(1, 2, 3.0 + 2.6);
+  b.add(1, 2, 3.0);
+  b.add(1, 2 + 10, 3.0); // out of range
+  model->bind(a, b);
+  const StepInfo step{0, 1.0, 1};
+  model->compute_forces(step);
+  model->apply_topology(step);
+  const MorsePotential pot{MorseParams{}};
+  CHECK(a.nodes().fz[0] == Approx(pot.force(2.6)).epsilon(1e-14));
+  CHECK(b.nodes().fz[0] == Approx(-pot.force(2.6)).epsilon(1e-14));
+  CHECK(b.nodes().fz[1] == 0.0);
+  CHECK(a.nodes().fz[0] < 0); // attractive beyond r0
+  CHECK(model->energy() == Approx(pot.energy(2.6)));
+  Observables obs;
+  model->observe(obs);
+  CHECK(obs.names().at(0) == "pairs_in_range");
+  CHECK(obs.values().at(0) == 1.0);
+  GroupReport rep;
+  model->report(rep, Units::paper());
+  CHECK_FALSE(rep.has_warnings());
+}
