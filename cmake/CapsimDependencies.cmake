@@ -24,4 +24,9 @@ target_compile_options(capsim_warnings INTERFACE
 add_library(capsim_tuning INTERFACE)
 if(CAPSIM_NATIVE)
   target_compile_options(capsim_tuning INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-march=native>)
+  # GCC 12's AVX-512 intrinsic headers raise false -Wmaybe-uninitialized warnings wherever
+  # Eigen's vectorised kernels are inlined (GCC bug 105593, fixed in GCC 13).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(capsim_warnings INTERFACE -Wno-maybe-uninitialized)
+  endif()
 endif()

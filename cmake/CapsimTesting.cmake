@@ -10,7 +10,9 @@ function(capsim_add_test name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 600)
   endif()
+  # Several labels form a CMake list; escape its ';' so catch_discover_tests passes it whole.
+  string(REPLACE ";" "\\;" labels "${T_LABELS}")
   catch_discover_tests(${name} TEST_PREFIX "${name}:"
-    PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
+    PROPERTIES LABELS "${labels}" TIMEOUT ${T_TIMEOUT}
     DISCOVERY_TIMEOUT 60)
 endfunction()

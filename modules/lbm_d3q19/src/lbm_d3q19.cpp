@@ -1,0 +1,600 @@
+// lbm_d3q19.cpp -- D3Q19 BGK fluid: construction, the two step phases, diagnostics.
+//
+// Memory layout. Each of the two lattices A/B is one array of 19 q-major blocks; a block holds
+// one double per cell of the padded grid (nx+2)(ny+2)(nz+2) with x fastest. The ghost layer
+// turns the pull (reversed-propagation) update into a uniform stencil: cell i pulls population
+// q from i - off_q in the source lattice, for every interior cell, with no index wrapping or
+// boundary test in the inner loop. Before each update apply_boundaries fills exactly the ghost
+// slots that will be pulled: periodic images in x and y (and z when there are no walls), and
+// the bounced populations of the walls and of body links. A ghost (or solid) slot (y, qbar)
+// is pulled by exactly one cell, y - c_qbar, so every link owns its slot: no write conflicts.
+//
+// Why A/B and not AA: the A/B swap keeps one kernel (AA needs an even and an odd kernel with
+// different bounce-back bookkeeping) and lets the boundary phase write bounced values into
+// ghost/solid slots of the source lattice without touching any fluid cell's state. The price
+// is twice the population memory: 39 MB for the paper's 70x40x46 box, 0.67 GB at 128^3.
+#include <capsim/fluid/lbm_d3q19.hpp>
+
+#include "d3q19_kernel.hpp"
+
+#include <capsim/core/error.hpp>
+#include <capsim/core/registry.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <memory>
+
+namespace capsim {
+
+namespace {
+namespace k = lbm::d3q19;
+
+constexpr double cs2 = 1.0 / 3.0;
+
+std::string key(const LbmD3Q19Params& p, const char* name) {
+  return p.key_path.empty() ? std::string(name) : p.key_path + "." + name;
+}
+
+using k::padded_block;
+
+void validate(const LbmD3Q19Params& p) {
+  auto extent = [&](const char* name, int v) {
+    if (v < 1 || v > 100000)
+      throw ConfigError(key(p, name), fmt::format("{}", v), "[1, 100000]", "cells");
+  };
+  extent("nx", p.nx);
+  extent("ny", p.ny);
+  extent("nz", p.nz);
+  if (!(p.tau > 0.5) || !std::isfinite(p.tau))
+    throw ConfigError(key(p, "tau"), fmt::format("{}", p.tau), "(0.5, inf)", "dt",
+                      "BGK viscosity nu = (tau - 1/2)/3 must be positive; tau <= 1/2 is "
+                      "unconditionally unstable");
+  if (!(p.rho0 > 0) || !std::isfinite(p.rho0))
+    throw ConfigError(key(p, "rho0"), fmt::format("{}", p.rho0), "(0, inf)", "m/dx^3");
+  if (!std::isfinite(p.top_wall_velocity))
+    throw ConfigError(key(p, "top_wall_velocity"), fmt::format("{}", p.top_wall_velocity),
+                      "finite", "dx/dt");
+  if (p.top_wall_start_step < 0)
+    throw ConfigError(key(p, "top_wall_start_step"), fmt::format("{}", p.top_wall_start_step),
+                      "[0, inf)", "steps");
+  for (double c : p.body_force)
+    if (!std::isfinite(c))
+      throw ConfigError(key(p, "body_force"), fmt::format("{}", c), "finite", "m*dx/dt^2");
+  if (!(p.mach_warning > 0) || !std::isfinite(p.mach_warning))
+    throw ConfigError(key(p, "mach_warning"), fmt::format("{}", p.mach_warning), "(0, inf)", "1");
+  if (p.bottom_wall != p.top_wall)
+    throw ConfigError(key(p, p.bottom_wall ? "top_wall" : "bottom_wall"), "false",
+                      "equal to the other wall flag", "",
+                      "a single flat wall is not supported: use both walls (channel) or none "
+                      "(z periodic); model a substrate with solid cells and BoundaryLinks");
+  if (p.top_wall_velocity != 0.0 && !p.top_wall)
+    throw ConfigError(key(p, "top_wall_velocity"), fmt::format("{}", p.top_wall_velocity), "0",
+                      "dx/dt", "the top wall is off");
+}
+
+// Signed offset of the neighbour in direction q in the padded grid.
+std::ptrdiff_t offset(int q, int px, int py) {
+  return k::C[q][0] + std::ptrdiff_t(px) * (k::C[q][1] + std::ptrdiff_t(py) * k::C[q][2]);
+}
+
+// Directions that point into +z (pulled from the z = -1 ghost layer by cells at z = 0) etc.
+constexpr int kPlusX[5] = {1, 4, 5, 6, 7};
+constexpr int kMinusX[5] = {10, 13, 14, 15, 16};
+constexpr int kPlusY[5] = {2, 4, 8, 9, 14};
+constexpr int kMinusY[5] = {11, 13, 5, 17, 18};
+constexpr int kPlusZ[5] = {3, 6, 8, 16, 18};
+constexpr int kMinusZ[5] = {12, 7, 9, 15, 17};
+
+struct RowArgs {
+  const double* src;
+  double* dst;
+  double* rho;
+  double* ux;
+  double* uy;
+  double* uz;
+  const std::uint8_t* flags;
+  std::size_t block;
+  std::ptrdiff_t off[k::Q];
+  int nx, ny, px, py;
+  double rho0;
+  k::Relax relax;
+};
+
+// One row (fixed y, z) of the pull update. The fast path (no solid cell in the row) is a
+// uniform stencil: 19 unit-stride loads from shifted source streams, one collision, 19
+// unit-stride stores and 4 field stores. `GCC ivdep` tells the vectoriser that the 42 streams
+// do not alias (they are disjoint blocks). Not `omp simd`: it privatises the per-cell arrays
+// f[], o[] into "simd arrays" that GCC 12 then refuses to vectorise ("not suitable for scatter
+// store"), whereas the plain auto-vectoriser scalarises them after inlining. Checked with
+// -fopt-info-vec: "loop vectorized using 64 byte vectors" (AVX-512) for both kernels.
+template <bool kForce> void update_row(const RowArgs& a, int y, int z) {
+  const std::size_t i0 = std::size_t(1) + std::size_t(a.px) * (std::size_t(y + 1) +
+                                                               std::size_t(a.py) * (z + 1));
+  const std::size_t l0 = std::size_t(a.nx) * (std::size_t(y) + std::size_t(a.ny) * z);
+  // 19 named source/destination stream pointers, generated by an X-macro (straight-line code
+  // with compile-time stream numbers; no pointer array for the vectoriser to see through).
+#define CAPSIM_LBM_ALL_Q(X)                                                                        \
+  X(0) X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11) X(12) X(13) X(14) X(15) X(16)     \
+      X(17) X(18)
+#define CAPSIM_LBM_PTR(q)                                                                          \
+  const double* const s##q = a.src + q * a.block + i0 - a.off[q];                                  \
+  double* const d##q = a.dst + q * a.block + i0;
+#define CAPSIM_LBM_LOAD(q) f[q] = s##q[x];
+#define CAPSIM_LBM_STORE(q) d##q[x] = o[q];
+  CAPSIM_LBM_ALL_Q(CAPSIM_LBM_PTR)
+  double* const rho = a.rho + l0;
+  double* const ux = a.ux + l0;
+  double* const uy = a.uy + l0;
+  double* const uz = a.uz + l0;
+  const std::uint8_t* fl = a.flags + l0;
+  const int n = a.nx;
+  bool any_solid = false;
+  for (int x = 0; x < n; ++x) any_solid |= fl[x] != cell_fluid;
+
+  if (!any_solid) {
+#pragma GCC ivdep
+    for (int x = 0; x < n; ++x) {
+      double f[k::Q], o[k::Q];
+      CAPSIM_LBM_ALL_Q(CAPSIM_LBM_LOAD)
+      k::collide<kForce>(f, o, a.relax, rho[x], ux[x], uy[x], uz[x]);
+      CAPSIM_LBM_ALL_Q(CAPSIM_LBM_STORE)
+    }
+  } else {
+    // Rows cut by a body: solid cells carry no fluid. They keep the rest equilibrium at rho0
+    // (finite, harmless if pulled by mistake) and report rho0 and zero velocity.
+    double rest[k::Q];
+    k::equilibrium(a.rho0, 0.0, 0.0, 0.0, rest);
+    for (int x = 0; x < n; ++x) {
+      double f[k::Q], o[k::Q];
+      if (fl[x] != cell_fluid) {
+        for (int q = 0; q < k::Q; ++q) o[q] = rest[q];
+        CAPSIM_LBM_ALL_Q(CAPSIM_LBM_STORE)
+        rho[x] = a.rho0;
+        ux[x] = uy[x] = uz[x] = 0.0;
+        continue;
+      }
+      CAPSIM_LBM_ALL_Q(CAPSIM_LBM_LOAD)
+      k::collide<kForce>(f, o, a.relax, rho[x], ux[x], uy[x], uz[x]);
+      CAPSIM_LBM_ALL_Q(CAPSIM_LBM_STORE)
+    }
+  }
+#undef CAPSIM_LBM_STORE
+#undef CAPSIM_LBM_LOAD
+#undef CAPSIM_LBM_PTR
+#undef CAPSIM_LBM_ALL_Q
+}
+
+template <bool kForce> void update_all(const RowArgs& a, int nz, int threads) {
+  const int ny = a.ny;
+#pragma omp parallel for collapse(2) schedule(static) num_threads(threads) if (threads > 1)
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y) update_row<kForce>(a, y, z);
+}
+
+} // namespace
+
+// ------------------------------------------------------------------------------------------
+LbmD3Q19Params LbmD3Q19Params::from(const ParamSet& p, const std::string& key_path) {
+  LbmD3Q19Params r;
+  r.nx = static_cast<int>(p.integer("nx"));
+  r.ny = static_cast<int>(p.integer("ny"));
+  r.nz = static_cast<int>(p.integer("nz"));
+  r.tau = p.real("tau");
+  r.rho0 = p.real("rho0");
+  r.top_wall_velocity = p.real("top_wall_velocity");
+  r.top_wall_start_step = p.integer("top_wall_start_step");
+  r.bottom_wall = p.boolean("bottom_wall");
+  r.top_wall = p.boolean("top_wall");
+  r.body_force = p.vec3("body_force");
+  r.mach_warning = p.real("mach_warning");
+  r.key_path = key_path;
+  return r;
+}
+
+Schema LbmD3Q19::schema() {
+  const double inf = std::numeric_limits<double>::infinity();
+  Schema s;
+  s.integer("nx", 70, 1, 100000, "cells", "lattice nodes along x (periodic; paper 70)");
+  s.integer("ny", 40, 1, 100000, "cells", "lattice nodes along y (periodic; paper 40)");
+  s.integer("nz", 46, 1, 100000, "cells",
+            "lattice nodes along z, between the walls at z = -1/2 and nz - 1/2 (paper 46)");
+  s.real("tau", 1.0, 0.5, inf, "dt",
+         "BGK relaxation time; viscosity nu = (tau - 1/2)/3 dx^2/dt (paper 1)", true, false);
+  s.real("rho0", 1.0, 0.0, inf, "m/dx^3",
+         "reference density: initial state and moving-wall term", true, false);
+  s.real("top_wall_velocity", 0.0, -inf, inf, "dx/dt",
+         "x-velocity of the top wall once it moves (paper 1e-4)", false, false);
+  s.integer("top_wall_start_step", 0, 0, std::numeric_limits<std::int64_t>::max(), "steps",
+            "first step at which the top wall moves; at rest before (paper 150000)");
+  s.boolean("bottom_wall", true, "flat no-slip wall at z = -1/2 (off with top_wall: z periodic)");
+  s.boolean("top_wall", true, "flat wall at z = nz - 1/2 (off with bottom_wall: z periodic)");
+  s.vec3("body_force", {0.0, 0.0, 0.0}, -inf, inf, "m*dx/dt^2",
+         "uniform body-force density on every fluid cell (Guo forcing)");
+  s.real("mach_warning", 0.1, 0.0, inf, "1",
+         "report() warns when the estimated Mach number exceeds this", true, false);
+  return s;
+}
+
+std::size_t LbmD3Q19::memory_estimate(const LbmD3Q19Params& p) {
+  const std::size_t cells = std::size_t(p.nx) * std::size_t(p.ny) * std::size_t(p.nz);
+  return 2 * std::size_t(Q) * padded_block(p.nx, p.ny, p.nz) * sizeof(double) // populations
+         + 4 * cells * sizeof(double)                                          // rho, u
+         + cells * sizeof(std::uint8_t);                                       // flags
+}
+
+LbmD3Q19::LbmD3Q19(const LbmD3Q19Params& params)
+    : params_((validate(params), params)), nx_(params.nx), ny_(params.ny), nz_(params.nz),
+      px_(params.nx + 2), py_(params.ny + 2), pz_(params.nz + 2),
+      block_(padded_block(params.nx, params.ny, params.nz)),
+      z_periodic_(!params.bottom_wall && !params.top_wall) {
+  const std::size_t cells = std::size_t(nx_) * std::size_t(ny_) * std::size_t(nz_);
+  double rest[Q];
+  k::equilibrium(params_.rho0, 0.0, 0.0, 0.0, rest);
+  for (auto& f : f_) {
+    f.resize(std::size_t(Q) * block_);
+    for (int q = 0; q < Q; ++q)
+      std::fill(f.begin() + std::ptrdiff_t(q * block_), f.begin() + std::ptrdiff_t((q + 1) * block_),
+                rest[q]);
+  }
+  rho_.assign(cells, params_.rho0);
+  ux_.assign(cells, 0.0);
+  uy_.assign(cells, 0.0);
+  uz_.assign(cells, 0.0);
+  flags_.assign(cells, cell_fluid);
+}
+
+std::span<const int> LbmD3Q19::direction(int q) const {
+  CAPSIM_CHECK(q >= 0 && q < Q, fmt::format("direction index {} out of [0, 19)", q));
+  return {k::C[q], 3};
+}
+double LbmD3Q19::weight(int q) const {
+  CAPSIM_CHECK(q >= 0 && q < Q, fmt::format("direction index {} out of [0, 19)", q));
+  return k::W[q];
+}
+
+double LbmD3Q19::top_wall_velocity(std::int64_t step) const {
+  return (params_.top_wall && step >= params_.top_wall_start_step) ? params_.top_wall_velocity
+                                                                   : 0.0;
+}
+
+// ------------------------------------------------------------------------------------------
+// Boundary phase.
+void LbmD3Q19::fill_periodic_halo(double* f, int threads) const {
+  const std::size_t B = block_;
+  const int nx = nx_, ny = ny_, nz = nz_;
+  // x images for interior rows (only the 5 populations each ghost column gives away), then
+  // y images of whole padded rows (so x-ghost corners come along), then z images of whole
+  // padded planes when z is periodic.
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1 && nx * ny * nz > 32768)
+  for (int z = 0; z < nz; ++z) {
+    for (int y = 0; y < ny; ++y) {
+      const std::size_t lo = pad_index(-1, y, z), hi = pad_index(nx, y, z);
+      for (int q : kPlusX) f[q * B + lo] = f[q * B + hi - 1];
+      for (int q : kMinusX) f[q * B + hi] = f[q * B + lo + 1];
+    }
+    const std::size_t row = std::size_t(px_);
+    for (int q : kPlusY)
+      std::memcpy(f + q * B + pad_index(-1, -1, z), f + q * B + pad_index(-1, ny - 1, z),
+                  row * sizeof(double));
+    for (int q : kMinusY)
+      std::memcpy(f + q * B + pad_index(-1, ny, z), f + q * B + pad_index(-1, 0, z),
+                  row * sizeof(double));
+  }
+  if (z_periodic_) {
+    const std::size_t plane = std::size_t(px_) * std::size_t(py_);
+    for (int q : kPlusZ)
+      std::memcpy(f + q * B + pad_index(-1, -1, -1), f + q * B + pad_index(-1, -1, nz - 1),
+                  plane * sizeof(double));
+    for (int q : kMinusZ)
+      std::memcpy(f + q * B + pad_index(-1, -1, nz), f + q * B + pad_index(-1, -1, 0),
+                  plane * sizeof(double));
+  }
+}
+
+void LbmD3Q19::apply_flat_wall(double* f, bool top, double uwx) {
+  const std::size_t B = block_;
+  const int z = top ? nz_ - 1 : 0;
+  const int* dirs = top ? kPlusZ : kMinusZ;
+  const double rho0 = params_.rho0;
+  double off[5], bounce[5];
+  std::ptrdiff_t shift[5];
+  int opp[5];
+  for (int j = 0; j < 5; ++j) {
+    const int q = dirs[j];
+    opp[j] = k::opposite(q);
+    shift[j] = offset(q, px_, py_);
+    off[j] = 2.0 * k::W[q] * rho0 * (k::C[q][0] * uwx) / cs2;
+    bounce[j] = 0.0;
+  }
+  Vec3 p{0.0, 0.0, 0.0};
+  for (int y = 0; y < ny_; ++y) {
+    const std::uint8_t* fl = flags_.data() + std::size_t(nx_) * (y + std::size_t(ny_) * z);
+    const std::size_t i0 = pad_index(0, y, z);
+    for (int x = 0; x < nx_; ++x) {
+      if (fl[x] != cell_fluid) continue;
+      const std::size_t i = i0 + std::size_t(x);
+      for (int j = 0; j < 5; ++j) {
+        const int q = dirs[j];
+        const double fq = f[q * B + i];
+        const double fb = fq - off[j];
+        f[opp[j] * B + std::size_t(std::ptrdiff_t(i) + shift[j])] = fb;
+        bounce[j] += fq + fb;
+      }
+    }
+  }
+  for (int j = 0; j < 5; ++j)
+    for (int c = 0; c < 3; ++c) p[std::size_t(c)] += bounce[j] * k::C[dirs[j]][c];
+  wall_p_[top ? 1 : 0] = p;
+}
+
+void LbmD3Q19::apply_boundaries(const StepInfo& step, BoundaryLinks* links) {
+  const int threads = std::max(1, step.threads);
+  double* f = f_[cur_].data();
+  fill_periodic_halo(f, threads);
+  wall_p_ = {};
+  if (params_.bottom_wall) apply_flat_wall(f, false, 0.0);
+  if (params_.top_wall) apply_flat_wall(f, true, top_wall_velocity(step.step));
+  if (!links || links->size() == 0) return;
+
+  BoundaryLinks& L = *links;
+  const std::size_t n = L.size();
+  CAPSIM_CHECK(L.q.size() == n && L.ux.size() == n && L.uy.size() == n && L.uz.size() == n &&
+                   L.px.size() == n && L.py.size() == n && L.pz.size() == n,
+               "BoundaryLinks arrays differ in length (use BoundaryLinks::resize)");
+  const std::int64_t ncell = std::int64_t(nx_) * ny_ * nz_;
+  const std::size_t B = block_;
+  const double rho0 = params_.rho0;
+  const std::int64_t nxy = std::int64_t(nx_) * ny_;
+  std::int64_t bad = -1;
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1 && n > 4096) reduction(max : bad)
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t c = L.cell[i];
+    const int q = L.q[i];
+    if (c < 0 || c >= ncell || q < 1 || q >= Q) {
+      bad = std::max(bad, std::int64_t(i));
+      continue;
+    }
+    const int z = int(c / nxy), y = int((c % nxy) / nx_), x = int(c % nx_);
+    const std::size_t pi = pad_index(x, y, z);
+    const double cu = k::C[q][0] * L.ux[i] + k::C[q][1] * L.uy[i] + k::C[q][2] * L.uz[i];
+    const double fq = f[q * B + pi];
+    const double fb = fq - 2.0 * k::W[q] * rho0 * cu / cs2;
+    f[k::opposite(q) * B + std::size_t(std::ptrdiff_t(pi) + offset(q, px_, py_))] = fb;
+    const double m = fq + fb;
+    L.px[i] = m * k::C[q][0];
+    L.py[i] = m * k::C[q][1];
+    L.pz[i] = m * k::C[q][2];
+  }
+  if (bad >= 0)
+    throw Error(fmt::format("lbm_d3q19: boundary link {} has cell {} / direction {} outside the "
+                            "grid ({} cells) or the directions 1..18",
+                            bad, L.cell[std::size_t(bad)], int(L.q[std::size_t(bad)]), ncell));
+}
+
+// ------------------------------------------------------------------------------------------
+// Update phase.
+void LbmD3Q19::collide_stream(const StepInfo& step) {
+  const int threads = std::max(1, step.threads);
+  RowArgs a{};
+  a.src = f_[cur_].data();
+  a.dst = f_[1 - cur_].data();
+  a.rho = rho_.data();
+  a.ux = ux_.data();
+  a.uy = uy_.data();
+  a.uz = uz_.data();
+  a.flags = flags_.data();
+  a.block = block_;
+  for (int q = 0; q < Q; ++q) a.off[q] = offset(q, px_, py_);
+  a.nx = nx_;
+  a.ny = ny_;
+  a.px = px_;
+  a.py = py_;
+  a.rho0 = params_.rho0;
+  const double omega = 1.0 / params_.tau;
+  const auto& F = params_.body_force;
+  a.relax = {omega, F[0], F[1], F[2], 1.0 - 0.5 * omega};
+  if (F[0] != 0.0 || F[1] != 0.0 || F[2] != 0.0) update_all<true>(a, nz_, threads);
+  else update_all<false>(a, nz_, threads);
+  cur_ = 1 - cur_;
+}
+
+// ------------------------------------------------------------------------------------------
+FluidFields LbmD3Q19::fields() const { return {rho_, ux_, uy_, uz_, flags_}; }
+
+void LbmD3Q19::reinitialise(std::span<const std::int64_t> cells, std::span<const double> rho,
+                            std::span<const double> ux, std::span<const double> uy,
+                            std::span<const double> uz) {
+  const std::size_t n = cells.size();
+  if (rho.size() != n || ux.size() != n || uy.size() != n || uz.size() != n)
+    throw Error(fmt::format("lbm_d3q19::reinitialise: {} cells but {} rho, {}/{}/{} velocity "
+                            "values",
+                            n, rho.size(), ux.size(), uy.size(), uz.size()));
+  const std::int64_t ncell = std::int64_t(nx_) * ny_ * nz_;
+  const std::int64_t nxy = std::int64_t(nx_) * ny_;
+  double* f = f_[cur_].data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t c = cells[i];
+    if (c < 0 || c >= ncell)
+      throw Error(fmt::format("lbm_d3q19::reinitialise: cell {} outside [0, {})", c, ncell));
+    const int z = int(c / nxy), y = int((c % nxy) / nx_), x = int(c % nx_);
+    double e[Q];
+    k::equilibrium(rho[i], ux[i], uy[i], uz[i], e);
+    const std::size_t pi = pad_index(x, y, z);
+    for (int q = 0; q < Q; ++q) f[q * block_ + pi] = e[q];
+    rho_[std::size_t(c)] = rho[i];
+    ux_[std::size_t(c)] = ux[i];
+    uy_[std::size_t(c)] = uy[i];
+    uz_[std::size_t(c)] = uz[i];
+  }
+}
+
+std::int64_t LbmD3Q19::find_non_finite() const {
+  const double* f = f_[cur_].data();
+  const std::int64_t none = std::numeric_limits<std::int64_t>::max();
+  std::int64_t first = none;
+  const int nz = nz_;
+#pragma omp parallel for schedule(static) reduction(min : first) if (std::int64_t(nx_) * ny_ * nz_ > 65536)
+  for (int z = 0; z < nz; ++z) {
+    bool found = false;
+    for (int y = 0; y < ny_ && !found; ++y) {
+      const std::size_t l0 = std::size_t(nx_) * (y + std::size_t(ny_) * z);
+      const std::size_t i0 = pad_index(0, y, z);
+      for (int x = 0; x < nx_ && !found; ++x) {
+        if (flags_[l0 + x] != cell_fluid) continue;
+        bool ok = std::isfinite(rho_[l0 + x]) && std::isfinite(ux_[l0 + x]) &&
+                  std::isfinite(uy_[l0 + x]) && std::isfinite(uz_[l0 + x]);
+        for (int q = 0; q < Q; ++q) ok = ok && std::isfinite(f[q * block_ + i0 + x]);
+        if (!ok) {
+          first = std::min(first, std::int64_t(l0 + x));
+          found = true;
+        }
+      }
+    }
+  }
+  return first == none ? -1 : first;
+}
+
+void LbmD3Q19::check_finite(std::int64_t step) const {
+  const std::int64_t c = find_non_finite();
+  if (c < 0) return;
+  const std::int64_t nxy = std::int64_t(nx_) * ny_;
+  const int z = int(c / nxy), y = int((c % nxy) / nx_), x = int(c % nx_);
+  double value = rho_[std::size_t(c)];
+  for (int q = 0; q < Q && std::isfinite(value); ++q) value = population(q, x, y, z);
+  throw NumericalInstability(step, "check", "lbm_d3q19", fmt::format("cell ({}, {}, {})", x, y, z),
+                             value,
+                             "non-finite population or density; lower the forcing or the wall "
+                             "velocity (Ma), or raise tau");
+}
+
+double LbmD3Q19::population(int q, int x, int y, int z) const {
+  CAPSIM_CHECK(q >= 0 && q < Q && x >= -1 && x <= nx_ && y >= -1 && y <= ny_ && z >= -1 &&
+                   z <= nz_,
+               "population index out of range");
+  return f_[cur_][q * block_ + pad_index(x, y, z)];
+}
+
+void LbmD3Q19::totals(double& mass, double& px, double& py, double& pz) const {
+  const double* f = f_[cur_].data();
+  double m = 0, jx = 0, jy = 0, jz = 0;
+  for (int z = 0; z < nz_; ++z)
+    for (int y = 0; y < ny_; ++y) {
+      const std::size_t l0 = std::size_t(nx_) * (y + std::size_t(ny_) * z);
+      const std::size_t i0 = pad_index(0, y, z);
+      for (int x = 0; x < nx_; ++x) {
+        if (flags_[l0 + x] != cell_fluid) continue;
+        for (int q = 0; q < Q; ++q) {
+          const double v = f[q * block_ + i0 + x];
+          m += v;
+          jx += k::C[q][0] * v;
+          jy += k::C[q][1] * v;
+          jz += k::C[q][2] * v;
+        }
+      }
+    }
+  mass = m;
+  px = jx;
+  py = jy;
+  pz = jz;
+}
+
+void LbmD3Q19::observe(Observables& out) const {
+  double sum_ux = 0, umax = 0, mass = 0;
+  std::size_t nfluid = 0;
+  for (std::size_t l = 0; l < flags_.size(); ++l) {
+    if (flags_[l] != cell_fluid) continue;
+    ++nfluid;
+    sum_ux += ux_[l];
+    mass += rho_[l];
+    umax = std::max(umax, std::sqrt(ux_[l] * ux_[l] + uy_[l] * uy_[l] + uz_[l] * uz_[l]));
+  }
+  out.add("ux_mean", "dx/dt", nfluid ? sum_ux / double(nfluid) : 0.0);
+  out.add("u_max", "dx/dt", umax);
+  out.add("mass", "m", mass);
+  out.add("fluid_cells", "1", double(nfluid));
+  out.add("top_wall_fx", "m*dx/dt^2", params_.top_wall ? -wall_p_[1][0] : 0.0);
+  out.add("bottom_wall_fx", "m*dx/dt^2", params_.bottom_wall ? -wall_p_[0][0] : 0.0);
+}
+
+void LbmD3Q19::report(GroupReport& g, const Units& units) const {
+  const double tau = params_.tau, nu = viscosity();
+  const double cs = std::sqrt(cs2);
+  if (tau < 0.51)
+    g.warn("tau", tau, "BGK relaxation time",
+           "tau < 0.51: viscosity nearly zero, BGK is close to its stability limit and the "
+           "halfway-wall slip grows; raise tau or refine the grid");
+  else
+    g.ok("tau", tau, "BGK relaxation time");
+  g.ok("nu", nu,
+       fmt::format("lattice kinematic viscosity (tau - 1/2)/3 [dx^2/dt] = {:.4g} m^2/s",
+                   nu * units.dx() * units.dx() / units.dt()));
+  if (std::abs(units.tau() - tau) > 1e-12)
+    g.warn("tau(units)", units.tau(), "tau the unit system derives dt from",
+           fmt::format("units use tau = {} but the fluid runs tau = {}: physical times and "
+                       "velocities would be wrong",
+                       units.tau(), tau));
+  // Velocity scale: the moving wall, or a plane Poiseuille estimate g H^2/(8 nu) for the
+  // body force (an upper bound for a channel; for a z-periodic box only bodies limit it).
+  const double H = double(nz_);
+  const auto& F = params_.body_force;
+  const double fmag = std::sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]);
+  const double u_force = fmag / params_.rho0 * H * H / (8.0 * nu);
+  const double U = std::max(std::abs(params_.top_wall_velocity), u_force);
+  const double ma = U / cs;
+  const std::string how =
+      fmt::format("max(|V_w| = {:.3g}, |F|/rho0 H^2/(8 nu) = {:.3g}) / c_s, H = nz = {}",
+                  std::abs(params_.top_wall_velocity), u_force, nz_);
+  if (ma > params_.mach_warning)
+    g.warn("Ma", ma, "Mach number " + how,
+           fmt::format("Ma > {}: compressibility errors grow as Ma^2 and BGK may go unstable; "
+                       "lower the velocity (raise tau and rescale time instead)",
+                       params_.mach_warning));
+  else
+    g.ok("Ma", ma, "Mach number " + how);
+  g.ok("Re", U * H / nu, "channel Reynolds number U H / nu with H = nz (walls at -1/2, nz-1/2)");
+}
+
+std::size_t LbmD3Q19::memory_bytes() const {
+  std::size_t b = 0;
+  for (const auto& f : f_) b += f.capacity() * sizeof(double);
+  b += (rho_.capacity() + ux_.capacity() + uy_.capacity() + uz_.capacity()) * sizeof(double);
+  b += flags_.capacity() * sizeof(std::uint8_t);
+  return b;
+}
+
+// ------------------------------------------------------------------------------------------
+namespace modules {
+void register_lbm_d3q19(Registry& registry) {
+  ModuleInfo<Fluid> info;
+  info.name = "lbm_d3q19";
+  info.summary = "D3Q19 BGK lattice-Boltzmann fluid, halfway bounce-back walls, Guo forcing";
+  info.schema = LbmD3Q19::schema();
+  info.create = [](const ParamSet& p, const BuildContext& ctx) -> std::unique_ptr<Fluid> {
+    return std::make_unique<LbmD3Q19>(
+        LbmD3Q19Params::from(p, ctx.key_path.empty() ? std::string("fluid") : ctx.key_path));
+  };
+  info.memory_estimate = [](const ParamSet& p) {
+    return LbmD3Q19::memory_estimate(LbmD3Q19Params::from(p));
+  };
+  info.doc =
+      "D3Q19 lattice-Boltzmann BGK fluid (Qian et al. 1992), lattice units dx = dt = 1.\n"
+      "  f_q(x + c_q, t + 1) = f_q + (feq_q - f_q)/tau + S_q,  nu = (tau - 1/2)/3\n"
+      "  feq_q = w_q rho [1 + 3 c.u + 9/2 (c.u)^2 - 3/2 u^2],  rho u = sum c f + F/2\n"
+      "  S_q = (1 - 1/(2 tau)) w_q [3 (c - u) + 9 (c.u) c] . F   (Guo et al., PRE 65, 046308)\n"
+      "Periodic in x, y; halfway bounce-back walls at z = -1/2 (rest) and z = nz - 1/2 "
+      "(x-velocity top_wall_velocity from step top_wall_start_step); both walls off: z "
+      "periodic. Bodies: moving bounce-back on BoundaryLinks, f_qbar = f*_q - 6 w_q rho0 c_q.u_w "
+      "(Ladd, JFM 271, 285, 1994). Pull scheme, two lattices, SoA, OpenMP over rows.\n"
+      "Paper (sec. 2.3): nx 70, ny 40, nz 46, tau 1, V_w 1e-4 from step 150000.";
+  registry.add_fluid(std::move(info));
+  registry.add_benchmark({"lbm",
+                          "D3Q19 update rate (MLUPS) vs. a copy kernel of the same data volume",
+                          &lbm::run_benchmark});
+}
+} // namespace modules
+
+} // namespace capsim

@@ -1,0 +1,70 @@
+// Allocation tests: construction allocates exactly the module's own arrays (as estimated
+// before allocating), and a time step (boundaries with links, collide/stream) allocates nothing.
+// The global operator new of this executable counts bytes and calls.
+#include <capsim/fluid/lbm_d3q19.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<std::size_t> g_bytes{0}, g_calls{0};
+} // namespace
+
+void* operator new(std::size_t n) {
+  g_bytes += n;
+  ++g_calls;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace capsim;
+
+TEST_CASE("Constructing the fluid allocates only its own arrays (= memory_estimate)",
+          "[lbm][unit][memory]") {
+  for (auto p : {LbmD3Q19Params{.nx = 70, .ny = 40, .nz = 46},
+                 LbmD3Q19Params{.nx = 5, .ny = 3, .nz = 7, .bottom_wall = false,
+                                .top_wall = false}}) {
+    const std::size_t estimate = LbmD3Q19::memory_estimate(p);
+    const std::size_t b0 = g_bytes, c0 = g_calls;
+    LbmD3Q19 f(p);
+    const std::size_t bytes = g_bytes - b0, calls = g_calls - c0;
+    INFO("nx " << p.nx << " ny " << p.ny << " nz " << p.nz);
+    CHECK(bytes == estimate);
+    CHECK(calls == 7); // 2 population lattices, rho, ux, uy, uz, flags
+    CHECK(f.memory_bytes() == estimate);
+  }
+  // The paper's box: 2 x 19 x (72 x 42 x 48 + 8) doubles = 44.1 MB, 4 fields of 70 x 40 x 46
+  // doubles = 4.1 MB, 1 byte of flags per cell = 0.13 MB.
+  CHECK(LbmD3Q19::memory_estimate(LbmD3Q19Params{}) ==
+        2u * 19u * (72u * 42u * 48u + 8u) * 8u + 4u * 128800u * 8u + 128800u);
+}
+
+TEST_CASE("A time step allocates nothing", "[lbm][unit][memory]") {
+  LbmD3Q19 f(LbmD3Q19Params{.nx = 12, .ny = 10, .nz = 9, .top_wall_velocity = 1e-3,
+                            .body_force = {1e-6, 0, 0}});
+  f.cell_flags()[std::size_t(f.extent().index(5, 5, 4))] = cell_solid;
+  BoundaryLinks links;
+  links.resize(2);
+  links.cell = {f.extent().index(4, 5, 4), f.extent().index(6, 5, 4)};
+  links.q = {1, 10};
+  StepInfo s;
+  s.threads = 2;
+  for (int n = 0; n < 3; ++n) { // warm-up: OpenMP thread pool
+    s.step = n;
+    f.apply_boundaries(s, &links);
+    f.collide_stream(s);
+  }
+  const std::size_t c0 = g_calls;
+  for (int n = 3; n < 20; ++n) {
+    s.step = n;
+    f.apply_boundaries(s, &links);
+    f.collide_stream(s);
+  }
+  CHECK(g_calls - c0 == 0);
+  CHECK(f.find_non_finite() == -1);
+}
