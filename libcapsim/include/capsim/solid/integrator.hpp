@@ -1,0 +1,389 @@
+// capsim/solid/integrator.hpp -- time integrators for lattice-spring solids (header-only).
+//
+// Newton's equations for the nodes of an ElasticBody,
+//     M dv/dt = F_int(x) + F_ext - gamma v,   dx/dt = v,
+// integrated over one fluid step h = StepInfo::dt, optionally sub-cycled n times (step h/n).
+// F_int is the spring force, re-evaluated at every stage through a force functor
+//     force(const double* x, const double* y, const double* z, double* fx, double* fy, double* fz)
+// that OVERWRITES f with the internal force at the given positions. F_ext (the NodeSet's
+// accumulator: hydrodynamic, adhesion) is held fixed over the fluid step. Fixed nodes keep
+// their position and have zero velocity.
+//
+//  - RK4 (classical 4-stage Runge-Kutta, the paper's choice, sec. 2.3): 4 force evaluations per
+//    sub-step, 4th order, stable for omega*h < 2*sqrt(2) = 2.83 on a harmonic oscillator; its
+//    amplification factor is slightly below one, so the energy of a free vibration drifts down
+//    as O((omega h)^6) per period.
+//  - Velocity Verlet (kick-drift-kick): 1 force evaluation per sub-step (the end-of-step force
+//    is cached for the next call), 2nd order, symplectic (bounded energy error), stable for
+//    omega*h < 2. With damping the second half-kick treats -gamma v implicitly.
+//
+// Stability: omega_max of the network is estimated matrix-free by Lanczos on the
+// stiffness operator K u = -(F(x + eps u) - F(x - eps u)) / (2 eps) (fixed nodes clamped) and
+// bounded above by Gershgorin, omega_max^2 <= max_i sum_j 2 k_ij / M (proof: u^T K u =
+// sum_b k_b ((u_i - u_j).n)^2 <= sum_b 2 k_b (|u_i|^2 + |u_j|^2)).
+//
+// No allocation happens in step(): the Workspace is sized once by resize().
+// References: Hairer, Lubich & Wanner, Geometric Numerical Integration (2006), ch. I and VIII.
+#pragma once
+
+#include <capsim/core/error.hpp>
+#include <capsim/interfaces/elastic_body.hpp>
+
+#include <Eigen/Dense>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace capsim::solid {
+
+enum class Method { RK4, Verlet };
+
+inline Method parse_method(std::string_view s) {
+  return s == "verlet" ? Method::Verlet : Method::RK4;
+}
+inline const char* to_string(Method m) {
+  return m == Method::Verlet ? "verlet" : "rk4";
+}
+
+/// Harmonic-oscillator stability limit of omega*h: RK4 2*sqrt(2), Verlet 2.
+inline double stability_limit(Method m) {
+  return m == Method::Verlet ? 2.0 : 2.0 * std::sqrt(2.0);
+}
+/// Fraction of the limit a body may use: the omega_max estimate has a few per cent of error
+/// and damping shifts the limit slightly.
+inline constexpr double kSafety = 0.9;
+
+/// Settings of one body's integrator.
+struct Settings {
+  Method method = Method::RK4;
+  int substeps = 1;     ///< sub-steps per fluid step
+  double mass = 1.0;    ///< node mass M
+  double damping = 0.0; ///< gamma [M/dt]
+  int threads = 1;      ///< OpenMP threads for the update loops
+};
+
+/// Scratch arrays of one body (3 components each), sized once.
+struct Workspace {
+  std::vector<double> x0, y0, z0, vx0, vy0, vz0; ///< state at the start of the sub-step
+  std::vector<double> ax, ay, az, bx, by, bz;    ///< RK4 accumulators (positions, velocities)
+  std::vector<double> fx, fy, fz;                ///< internal force of the current stage
+  bool verlet_force_valid = false;               ///< fx..fz hold F_int at positions x0..z0
+
+  void resize(std::size_t n) {
+    for (auto* v : {&x0, &y0, &z0, &vx0, &vy0, &vz0, &ax, &ay, &az, &bx, &by, &bz, &fx, &fy, &fz})
+      v->assign(n, 0.0);
+    verlet_force_valid = false;
+  }
+  std::size_t memory_bytes() const { return 15 * x0.size() * sizeof(double); }
+};
+
+namespace detail {
+
+// One RK4 stage update: k_x = v, k_v = (F_int + F_ext - gamma v)/M at the current stage state
+// (nodes.x, nodes.v); accumulate with weight w; move the stage state to x0 + c*h*k.
+// last: final combination x = x0 + h/6 (sum), v = v0 + h/6 (sum).
+// Kept as a plain loop over __restrict pointers so that it vectorises.
+template <bool first, bool last>
+void rk4_stage_range(NodeSet& n, Workspace& w, double h, double c, double weight, const Settings& s,
+                     std::ptrdiff_t begin, std::ptrdiff_t end) {
+  const double inv_m = 1.0 / s.mass, g = s.damping;
+  double* __restrict x = n.x.data();
+  double* __restrict y = n.y.data();
+  double* __restrict z = n.z.data();
+  double* __restrict vx = n.vx.data();
+  double* __restrict vy = n.vy.data();
+  double* __restrict vz = n.vz.data();
+  const double* __restrict ex = n.fx.data();
+  const double* __restrict ey = n.fy.data();
+  const double* __restrict ez = n.fz.data();
+  const std::uint8_t* __restrict fixed = n.fixed.data();
+  double* __restrict ax = w.ax.data();
+  double* __restrict ay = w.ay.data();
+  double* __restrict az = w.az.data();
+  double* __restrict bx = w.bx.data();
+  double* __restrict by = w.by.data();
+  double* __restrict bz = w.bz.data();
+  const double* __restrict fx = w.fx.data();
+  const double* __restrict fy = w.fy.data();
+  const double* __restrict fz = w.fz.data();
+  const double* __restrict x0 = w.x0.data();
+  const double* __restrict y0 = w.y0.data();
+  const double* __restrict z0 = w.z0.data();
+  const double* __restrict vx0 = w.vx0.data();
+  const double* __restrict vy0 = w.vy0.data();
+  const double* __restrict vz0 = w.vz0.data();
+  const double ch = c * h, h6 = h / 6.0;
+#pragma omp simd
+  for (std::ptrdiff_t i = begin; i < end; ++i) {
+    const double free = fixed[i] ? 0.0 : inv_m;
+    const double kxv = vx[i], kyv = vy[i], kzv = vz[i];
+    const double kax = free * (fx[i] + ex[i] - g * kxv);
+    const double kay = free * (fy[i] + ey[i] - g * kyv);
+    const double kaz = free * (fz[i] + ez[i] - g * kzv);
+    double sx = weight * kxv, sy = weight * kyv, sz = weight * kzv;
+    double tx = weight * kax, ty = weight * kay, tz = weight * kaz;
+    if constexpr (!first) {
+      sx += ax[i];
+      sy += ay[i];
+      sz += az[i];
+      tx += bx[i];
+      ty += by[i];
+      tz += bz[i];
+    }
+    if constexpr (last) {
+      x[i] = x0[i] + h6 * sx;
+      y[i] = y0[i] + h6 * sy;
+      z[i] = z0[i] + h6 * sz;
+      vx[i] = vx0[i] + h6 * tx;
+      vy[i] = vy0[i] + h6 * ty;
+      vz[i] = vz0[i] + h6 * tz;
+    } else {
+      ax[i] = sx;
+      ay[i] = sy;
+      az[i] = sz;
+      bx[i] = tx;
+      by[i] = ty;
+      bz[i] = tz;
+      x[i] = x0[i] + ch * kxv;
+      y[i] = y0[i] + ch * kyv;
+      z[i] = z0[i] + ch * kzv;
+      vx[i] = vx0[i] + ch * kax;
+      vy[i] = vy0[i] + ch * kay;
+      vz[i] = vz0[i] + ch * kaz;
+    }
+  }
+}
+
+template <bool first, bool last>
+void rk4_stage(NodeSet& n, Workspace& w, double h, double c, double weight, const Settings& s) {
+  const std::ptrdiff_t N = static_cast<std::ptrdiff_t>(n.size());
+  if (s.threads > 1 && N > 4096) {
+#pragma omp parallel num_threads(s.threads)
+    {
+      const std::ptrdiff_t t = omp_get_thread_num(), nt = omp_get_num_threads();
+      rk4_stage_range<first, last>(n, w, h, c, weight, s, N * t / nt, N * (t + 1) / nt);
+    }
+  } else {
+    rk4_stage_range<first, last>(n, w, h, c, weight, s, 0, N);
+  }
+}
+
+inline void save_state(NodeSet& n, Workspace& w, int threads) {
+  const std::ptrdiff_t N = static_cast<std::ptrdiff_t>(n.size());
+#pragma omp parallel for simd num_threads(threads) if (threads > 1 && N > 4096) schedule(static)
+  for (std::ptrdiff_t i = 0; i < N; ++i) {
+    if (n.fixed[i]) n.vx[i] = n.vy[i] = n.vz[i] = 0.0;
+    w.x0[i] = n.x[i];
+    w.y0[i] = n.y[i];
+    w.z0[i] = n.z[i];
+    w.vx0[i] = n.vx[i];
+    w.vy0[i] = n.vy[i];
+    w.vz0[i] = n.vz[i];
+  }
+}
+
+} // namespace detail
+
+/// One classical RK4 step of size h.
+template <class Force>
+void rk4_step(NodeSet& n, Workspace& w, double h, const Settings& s, Force&& force) {
+  detail::save_state(n, w, s.threads);
+  auto f = [&]() {
+    force(n.x.data(), n.y.data(), n.z.data(), w.fx.data(), w.fy.data(), w.fz.data());
+  };
+  f();
+  detail::rk4_stage<true, false>(n, w, h, 0.5, 1.0, s);
+  f();
+  detail::rk4_stage<false, false>(n, w, h, 0.5, 2.0, s);
+  f();
+  detail::rk4_stage<false, false>(n, w, h, 1.0, 2.0, s);
+  f();
+  detail::rk4_stage<false, true>(n, w, h, 0.0, 1.0, s);
+  w.verlet_force_valid = false;
+}
+
+/// One velocity-Verlet (kick-drift-kick) step of size h. Reuses the internal force of the
+/// previous call when the positions are bit-identical to where that call left them.
+template <class Force>
+void verlet_step(NodeSet& n, Workspace& w, double h, const Settings& s, Force&& force) {
+  const std::size_t N = n.size();
+  const std::size_t bytes = N * sizeof(double);
+  const bool cached = w.verlet_force_valid && std::memcmp(w.x0.data(), n.x.data(), bytes) == 0 &&
+                      std::memcmp(w.y0.data(), n.y.data(), bytes) == 0 &&
+                      std::memcmp(w.z0.data(), n.z.data(), bytes) == 0;
+  if (!cached) force(n.x.data(), n.y.data(), n.z.data(), w.fx.data(), w.fy.data(), w.fz.data());
+  const double inv_m = 1.0 / s.mass, g = s.damping, hh = 0.5 * h;
+  const std::ptrdiff_t M = static_cast<std::ptrdiff_t>(N);
+  const std::uint8_t* const fixed = n.fixed.data();
+  // Kick (explicit damping) and drift.
+#pragma omp parallel for simd num_threads(s.threads) if (s.threads > 1 && M > 4096) schedule(static)
+  for (std::ptrdiff_t i = 0; i < M; ++i) {
+    const double free = fixed[i] ? 0.0 : 1.0;
+    const double vx = free * (n.vx[i] + hh * (w.fx[i] + n.fx[i] - g * n.vx[i]) * inv_m);
+    const double vy = free * (n.vy[i] + hh * (w.fy[i] + n.fy[i] - g * n.vy[i]) * inv_m);
+    const double vz = free * (n.vz[i] + hh * (w.fz[i] + n.fz[i] - g * n.vz[i]) * inv_m);
+    n.vx[i] = vx;
+    n.vy[i] = vy;
+    n.vz[i] = vz;
+    n.x[i] += h * vx;
+    n.y[i] += h * vy;
+    n.z[i] += h * vz;
+  }
+  force(n.x.data(), n.y.data(), n.z.data(), w.fx.data(), w.fy.data(), w.fz.data());
+  // Second kick, damping implicit: v = (v_half + hh (F/M)) / (1 + hh gamma/M).
+  const double den = 1.0 / (1.0 + hh * g * inv_m);
+#pragma omp parallel for simd num_threads(s.threads) if (s.threads > 1 && M > 4096) schedule(static)
+  for (std::ptrdiff_t i = 0; i < M; ++i) {
+    const double free = fixed[i] ? 0.0 : 1.0;
+    n.vx[i] = free * den * (n.vx[i] + hh * (w.fx[i] + n.fx[i]) * inv_m);
+    n.vy[i] = free * den * (n.vy[i] + hh * (w.fy[i] + n.fy[i]) * inv_m);
+    n.vz[i] = free * den * (n.vz[i] + hh * (w.fz[i] + n.fz[i]) * inv_m);
+    w.x0[i] = n.x[i];
+    w.y0[i] = n.y[i];
+    w.z0[i] = n.z[i];
+  }
+  w.verlet_force_valid = true;
+}
+
+/// Integrates one fluid step of length dt with s.substeps sub-steps.
+template <class Force>
+void advance(NodeSet& n, Workspace& w, double dt, const Settings& s, Force&& force) {
+  const double h = dt / s.substeps;
+  for (int k = 0; k < s.substeps; ++k) {
+    if (s.method == Method::RK4)
+      rk4_step(n, w, h, s, force);
+    else
+      verlet_step(n, w, h, s, force);
+  }
+}
+
+/// omega_max of the network at the current positions: the largest Ritz value of a Lanczos
+/// run on the finite-difference stiffness operator K u = -(F(x + eps u) - F(x - eps u))/(2 eps)
+/// (fixed nodes clamped, deterministic start vector). Ritz values approach lambda_max from
+/// below, fast for the extremal one; callers combine the result with a margin.
+template <class Force>
+double estimate_omega_max(const NodeSet& n, double mass, Force&& force, int iterations = 50) {
+  const std::size_t N = n.size();
+  if (N == 0) return 0.0;
+  std::vector<double> q(3 * N), qprev(3 * N, 0.0), w(3 * N), xp(3 * N), fp(3 * N), fm(3 * N);
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;
+  auto rnd = [&state]() {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return static_cast<double>(state >> 11) * 0x1.0p-53 - 0.5;
+  };
+  double nn = 0;
+  for (std::size_t i = 0; i < N; ++i)
+    for (int c = 0; c < 3; ++c) {
+      const double r = n.fixed[i] ? 0.0 : rnd();
+      q[c * N + i] = r;
+      nn += r * r;
+    }
+  if (nn == 0) return 0.0;
+  for (double& v : q)
+    v /= std::sqrt(nn);
+  double scale = 1.0;
+  for (std::size_t i = 0; i < N; ++i)
+    scale = std::max({scale, std::abs(n.x[i]), std::abs(n.y[i]), std::abs(n.z[i])});
+  const double eps = 1e-6 * scale; // relative perturbation: truncation O(eps^2), round-off O(1e-10)
+  auto apply = [&]() {             // w = K q
+    for (int sign = -1; sign <= 1; sign += 2) {
+      for (std::size_t i = 0; i < N; ++i) {
+        xp[i] = n.x[i] + sign * eps * q[i];
+        xp[N + i] = n.y[i] + sign * eps * q[N + i];
+        xp[2 * N + i] = n.z[i] + sign * eps * q[2 * N + i];
+      }
+      std::vector<double>& f = sign > 0 ? fp : fm;
+      force(xp.data(), xp.data() + N, xp.data() + 2 * N, f.data(), f.data() + N, f.data() + 2 * N);
+    }
+    for (std::size_t c = 0; c < 3; ++c)
+      for (std::size_t i = 0; i < N; ++i)
+        w[c * N + i] = n.fixed[i] ? 0.0 : -(fp[c * N + i] - fm[c * N + i]) / (2 * eps);
+  };
+  std::vector<double> alpha, beta;
+  double b = 0;
+  const int m = static_cast<int>(std::min<std::size_t>(iterations, 3 * N));
+  for (int j = 0; j < m; ++j) {
+    apply();
+    double a = 0;
+    for (std::size_t i = 0; i < 3 * N; ++i)
+      a += w[i] * q[i];
+    double bb = 0;
+    for (std::size_t i = 0; i < 3 * N; ++i) {
+      w[i] -= a * q[i] + b * qprev[i];
+      bb += w[i] * w[i];
+    }
+    alpha.push_back(a);
+    b = std::sqrt(bb);
+    if (j + 1 == m || b <= 1e-12 * std::abs(a)) break;
+    beta.push_back(b);
+    for (std::size_t i = 0; i < 3 * N; ++i) {
+      qprev[i] = q[i];
+      q[i] = w[i] / b;
+    }
+  }
+  const Eigen::Index k = static_cast<Eigen::Index>(alpha.size());
+  Eigen::MatrixXd t = Eigen::MatrixXd::Zero(k, k);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    t(i, i) = alpha[std::size_t(i)];
+    if (i + 1 < k) t(i, i + 1) = t(i + 1, i) = beta[std::size_t(i)];
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(t, Eigen::EigenvaluesOnly);
+  const double lambda = es.eigenvalues().maxCoeff();
+  return std::sqrt(std::max(lambda, 0.0) / mass);
+}
+
+/// Result of a stability check.
+struct Stability {
+  double omega_max = 0;    ///< estimate used [1/dt]
+  double omega_bound = 0;  ///< Gershgorin upper bound [1/dt]
+  double omega_h = 0;      ///< omega_max * dt / substeps
+  double limit = 0;        ///< kSafety * stability_limit(method)
+  int substeps_needed = 1; ///< smallest sub-cycling that is stable
+  double k_max = 0;        ///< largest stable spring constant at the current sub-cycling
+  bool ok() const { return omega_h <= limit; }
+};
+
+/// Combines the Lanczos estimate (times 1.05 for its bias from below, capped by the
+/// Gershgorin bound) with the integrator's limit. omega scales as sqrt(k).
+inline Stability assess(double omega_lanczos, double omega_gershgorin, double dt, const Settings& s,
+                        double k) {
+  Stability r;
+  r.omega_bound = omega_gershgorin;
+  r.omega_max = std::min(1.05 * omega_lanczos, omega_gershgorin);
+  r.limit = kSafety * stability_limit(s.method);
+  r.omega_h = r.omega_max * dt / s.substeps;
+  r.substeps_needed = std::max(1, static_cast<int>(std::ceil(r.omega_max * dt / r.limit)));
+  const double ratio = r.limit / std::max(r.omega_h, 1e-300);
+  r.k_max = k * ratio * ratio;
+  return r;
+}
+
+/// Throws ConfigError naming `key_path` (e.g. "bodies[0].k") when `st` is not stable.
+inline void require_stable(const Stability& st, const std::string& body,
+                           const std::string& key_path, double k, const Settings& s) {
+  if (st.ok()) return;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "body '%s': omega_max*dt = %.4g (omega_max = %.4g 1/dt, %d substep(s)) exceeds "
+                "%.0f%% of the %s limit %.3f; largest stable k = %.4g, or keep k and set "
+                "substeps >= %d",
+                body.c_str(), st.omega_h, st.omega_max, s.substeps, 100 * kSafety,
+                to_string(s.method), stability_limit(s.method), st.k_max, st.substeps_needed);
+  char range[64];
+  std::snprintf(range, sizeof range, "(0, %.4g] at substeps = %d", st.k_max, s.substeps);
+  char val[32];
+  std::snprintf(val, sizeof val, "%.6g", k);
+  throw ConfigError(key_path, val, range, "m*dt^-2", buf);
+}
+
+} // namespace capsim::solid

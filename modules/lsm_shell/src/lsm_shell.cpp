@@ -1,0 +1,450 @@
+// lsm_shell: geometry, spring network, integration and registration of the capsule shell.
+#include <capsim/body/lsm_shell.hpp>
+
+#include <capsim/core/error.hpp>
+#include <capsim/core/registry.hpp>
+
+#include <Eigen/Dense>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <utility>
+
+namespace capsim::body {
+
+// ---------------------------------------------------------------------------------------------
+// Geometry
+
+Icosphere make_icosphere(int level) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  Icosphere s;
+  s.vertices = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  for (Vec3& v : s.vertices) {
+    const double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    for (double& c : v)
+      c /= n;
+  }
+  s.faces = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+             {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+             {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  for (int l = 0; l < level; ++l) {
+    std::map<std::pair<std::int32_t, std::int32_t>, std::int32_t> mid;
+    auto midpoint = [&](std::int32_t a, std::int32_t b) {
+      const auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      Vec3 m;
+      for (int c = 0; c < 3; ++c)
+        m[std::size_t(c)] =
+            s.vertices[std::size_t(a)][std::size_t(c)] + s.vertices[std::size_t(b)][std::size_t(c)];
+      const double n = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+      for (double& c : m)
+        c /= n;
+      s.vertices.push_back(m);
+      const auto id = static_cast<std::int32_t>(s.vertices.size() - 1);
+      mid.emplace(key, id);
+      return id;
+    };
+    std::vector<std::array<std::int32_t, 3>> next;
+    next.reserve(s.faces.size() * 4);
+    for (const auto& f : s.faces) {
+      const std::int32_t ab = midpoint(f[0], f[1]), bc = midpoint(f[1], f[2]),
+                         ca = midpoint(f[2], f[0]);
+      next.push_back({f[0], ab, ca});
+      next.push_back({f[1], bc, ab});
+      next.push_back({f[2], ca, bc});
+      next.push_back({ab, bc, ca});
+    }
+    s.faces = std::move(next);
+  }
+  // Orient every face outward (right-handed normal along the centroid direction).
+  for (auto& f : s.faces) {
+    const Vec3 &a = s.vertices[std::size_t(f[0])], &b = s.vertices[std::size_t(f[1])],
+               &c = s.vertices[std::size_t(f[2])];
+    const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
+    const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
+    const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+    if (nx * (a[0] + b[0] + c[0]) + ny * (a[1] + b[1] + c[1]) + nz * (a[2] + b[2] + c[2]) < 0)
+      std::swap(f[1], f[2]);
+  }
+  std::map<std::pair<std::int32_t, std::int32_t>, int> edge_set;
+  for (const auto& f : s.faces)
+    for (int e = 0; e < 3; ++e)
+      edge_set[std::minmax(f[std::size_t(e)], f[std::size_t((e + 1) % 3)])]++;
+  s.edges.reserve(edge_set.size());
+  for (const auto& [e, count] : edge_set)
+    s.edges.push_back({e.first, e.second});
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Spring network
+
+void SpringNetwork::clear(std::size_t nodes) {
+  nodes_ = nodes;
+  a_.clear();
+  b_.clear();
+  rest_.clear();
+  k_.clear();
+  offset_.clear();
+  nbr_.clear();
+  nrest_.clear();
+  nk_.clear();
+}
+
+void SpringNetwork::add(std::int32_t a, std::int32_t b, double rest, double k) {
+  CAPSIM_CHECK(a != b && a >= 0 && b >= 0 && std::size_t(a) < nodes_ && std::size_t(b) < nodes_,
+               "spring end out of range");
+  a_.push_back(a);
+  b_.push_back(b);
+  rest_.push_back(rest);
+  k_.push_back(k);
+}
+
+void SpringNetwork::finalize() {
+  offset_.assign(nodes_ + 1, 0);
+  for (std::size_t s = 0; s < a_.size(); ++s) {
+    ++offset_[std::size_t(a_[s]) + 1];
+    ++offset_[std::size_t(b_[s]) + 1];
+  }
+  for (std::size_t i = 0; i < nodes_; ++i)
+    offset_[i + 1] += offset_[i];
+  nbr_.assign(std::size_t(offset_[nodes_]), 0);
+  nrest_.assign(nbr_.size(), 0.0);
+  nk_.assign(nbr_.size(), 0.0);
+  std::vector<std::int32_t> fill(offset_.begin(), offset_.end() - 1);
+  for (std::size_t s = 0; s < a_.size(); ++s) {
+    for (int side = 0; side < 2; ++side) {
+      const std::int32_t i = side ? b_[s] : a_[s], j = side ? a_[s] : b_[s];
+      const auto slot = std::size_t(fill[std::size_t(i)]++);
+      nbr_[slot] = j;
+      nrest_[slot] = rest_[s];
+      nk_[slot] = k_[s];
+    }
+  }
+}
+
+void SpringNetwork::forces(const double* x, const double* y, const double* z, double* fx,
+                           double* fy, double* fz, int threads) const {
+  const auto n = static_cast<std::ptrdiff_t>(nodes_);
+  const std::int32_t* off = offset_.data();
+  const std::int32_t* nb = nbr_.data();
+  const double* l0 = nrest_.data();
+  const double* kk = nk_.data();
+#pragma omp parallel for num_threads(threads) if (threads > 1 && n > 512) schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    double sx = 0, sy = 0, sz = 0;
+    const double xi = x[i], yi = y[i], zi = z[i];
+    for (std::int32_t s = off[i]; s < off[i + 1]; ++s) {
+      const std::int32_t j = nb[s];
+      const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double c = -kk[s] * (r - l0[s]) / r;
+      sx += c * dx;
+      sy += c * dy;
+      sz += c * dz;
+    }
+    fx[i] = sx;
+    fy[i] = sy;
+    fz[i] = sz;
+  }
+}
+
+double SpringNetwork::energy(const double* x, const double* y, const double* z) const {
+  double e = 0;
+  for (std::size_t s = 0; s < a_.size(); ++s) {
+    const auto i = std::size_t(a_[s]), j = std::size_t(b_[s]);
+    const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+    const double d = std::sqrt(dx * dx + dy * dy + dz * dz) - rest_[s];
+    e += 0.5 * k_[s] * d * d;
+  }
+  return e;
+}
+
+double SpringNetwork::gershgorin() const {
+  double m = 0;
+  for (std::size_t i = 0; i < nodes_; ++i) {
+    double s = 0;
+    for (std::int32_t q = offset_[i]; q < offset_[i + 1]; ++q)
+      s += 2.0 * nk_[std::size_t(q)];
+    m = std::max(m, s);
+  }
+  return m;
+}
+
+std::size_t SpringNetwork::memory_bytes() const {
+  return a_.size() * (2 * sizeof(std::int32_t) + 2 * sizeof(double)) +
+         offset_.size() * sizeof(std::int32_t) +
+         nbr_.size() * (sizeof(std::int32_t) + 2 * sizeof(double));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parameters
+
+Schema lsm_shell_schema() {
+  Schema s;
+  s.vec3("center", {35.0, 20.0, 16.0}, -1e9, 1e9, "dx", "centre of the undeformed shell");
+  s.real("radius", 12.5, 0.0, 1e6, "dx", "outer radius R (paper 12.5 dx)", true);
+  s.integer("layers", 3, 1, 16, "", "concentric node layers (paper 3)");
+  s.real("layer_spacing", 1.5, 0.0, 1e6, "dx", "radial distance between layers (paper 1.5 dx)",
+         true);
+  s.integer("subdivisions", 3, 0, 7, "", "icosahedron subdivision level: 10*4^s+2 nodes/layer");
+  s.real("k", 1.0e-4, 0.0, 1e6, "m*dt^-2", "spring constant k_cap (paper 0.8e-4 .. 1e-4)", true);
+  s.real("mass", 1.0, 0.0, 1e12, "m", "node mass M (paper 1)", true);
+  s.choice("integrator", "rk4", {"rk4", "verlet"},
+           "time integrator: rk4 (paper, 4th order) or verlet (velocity Verlet, 2nd order)");
+  s.integer("substeps", 1, 1, 100000, "", "integrator sub-steps per fluid step");
+  s.real("damping", 0.0, 0.0, 1e6, "m/dt", "velocity damping gamma: force -gamma*v (0: none)");
+  return s;
+}
+
+ShellParams lsm_shell_params(const ParamSet& p, const std::string& path) {
+  ShellParams r;
+  r.center = p.vec3("center");
+  r.radius = p.real("radius");
+  r.layers = static_cast<int>(p.integer("layers"));
+  r.layer_spacing = p.real("layer_spacing");
+  r.subdivisions = static_cast<int>(p.integer("subdivisions"));
+  r.k = p.real("k");
+  r.integrator.mass = p.real("mass");
+  r.integrator.method = solid::parse_method(p.text("integrator"));
+  r.integrator.substeps = static_cast<int>(p.integer("substeps"));
+  r.integrator.damping = p.real("damping");
+  const double inner = r.radius - (r.layers - 1) * r.layer_spacing;
+  if (inner <= 0.0)
+    throw ConfigError(path.empty() ? "layer_spacing" : path + ".layer_spacing",
+                      fmt::format("{}", r.layer_spacing),
+                      fmt::format("(0, {}) for radius {} and {} layers",
+                                  r.layers > 1 ? r.radius / (r.layers - 1) : r.radius, r.radius,
+                                  r.layers),
+                      "dx", fmt::format("the innermost layer would have radius {}", inner));
+  return r;
+}
+
+std::size_t lsm_shell_memory_estimate(const ShellParams& p) {
+  const std::size_t s = std::size_t(p.subdivisions);
+  const std::size_t per = 10 * (std::size_t(1) << (2 * s)) + 2;
+  const std::size_t edges = 30 * (std::size_t(1) << (2 * s));
+  const std::size_t faces = 20 * (std::size_t(1) << (2 * s));
+  const std::size_t L = std::size_t(p.layers);
+  const std::size_t nodes = per * L;
+  const std::size_t springs = L * edges + (L - 1) * (per + 2 * edges);
+  return nodes * (9 * sizeof(double) + 1) + nodes * 15 * sizeof(double) +
+         springs * (2 * sizeof(std::int32_t) + 2 * sizeof(double)) +
+         (nodes + 1) * sizeof(std::int32_t) +
+         2 * springs * (sizeof(std::int32_t) + 2 * sizeof(double)) +
+         2 * faces * 3 * sizeof(std::int32_t) + per * sizeof(std::int32_t);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The body
+
+LsmShell::LsmShell(std::string name, const ShellParams& p, std::string key_path)
+    : ElasticBody(std::move(name)), p_(p), key_path_(std::move(key_path)) {
+  const Icosphere ico = make_icosphere(p_.subdivisions);
+  per_layer_ = ico.vertices.size();
+  const std::size_t L = std::size_t(p_.layers);
+  nodes_.resize(per_layer_ * L);
+  for (std::size_t l = 0; l < L; ++l) {
+    const double r = p_.radius - double(l) * p_.layer_spacing;
+    for (std::size_t i = 0; i < per_layer_; ++i) {
+      const std::size_t n = l * per_layer_ + i;
+      nodes_.x[n] = p_.center[0] + r * ico.vertices[i][0];
+      nodes_.y[n] = p_.center[1] + r * ico.vertices[i][1];
+      nodes_.z[n] = p_.center[2] + r * ico.vertices[i][2];
+    }
+  }
+  net_.clear(nodes_.size());
+  auto dist = [this](std::size_t a, std::size_t b) {
+    const double dx = nodes_.x[a] - nodes_.x[b], dy = nodes_.y[a] - nodes_.y[b],
+                 dz = nodes_.z[a] - nodes_.z[b];
+    return std::sqrt(dx * dx + dy * dy + dz * dz);
+  };
+  auto spring = [&](std::size_t a, std::size_t b) {
+    net_.add(std::int32_t(a), std::int32_t(b), dist(a, b), p_.k);
+  };
+  for (std::size_t l = 0; l < L; ++l)
+    for (const auto& e : ico.edges)
+      spring(l * per_layer_ + std::size_t(e[0]), l * per_layer_ + std::size_t(e[1]));
+  for (std::size_t l = 0; l + 1 < L; ++l) {
+    const std::size_t o = l * per_layer_, u = (l + 1) * per_layer_;
+    for (std::size_t i = 0; i < per_layer_; ++i)
+      spring(o + i, u + i);
+    for (const auto& e : ico.edges) {
+      spring(o + std::size_t(e[0]), u + std::size_t(e[1]));
+      spring(o + std::size_t(e[1]), u + std::size_t(e[0]));
+    }
+  }
+  net_.finalize();
+  double sum = 0;
+  for (std::size_t s = 0; s < net_.spring_count(); ++s)
+    sum += net_.rest(s);
+  l_cap_ = sum / double(net_.spring_count());
+
+  Surface outer{"outer", 3, {}}, inner{"inner", 3, {}};
+  const std::int32_t last = std::int32_t((L - 1) * per_layer_);
+  for (const auto& f : ico.faces) {
+    outer.faces.insert(outer.faces.end(), {f[0], f[1], f[2]});
+    inner.faces.insert(inner.faces.end(), {last + f[0], last + f[2], last + f[1]});
+  }
+  surfaces_ = {std::move(outer), std::move(inner)};
+  adhesive_.resize(per_layer_);
+  for (std::size_t i = 0; i < per_layer_; ++i)
+    adhesive_[i] = std::int32_t(i);
+
+  work_.resize(nodes_.size());
+  omega_gershgorin_ = std::sqrt(net_.gershgorin() / p_.integrator.mass);
+  omega_lanczos_ = solid::estimate_omega_max(
+      nodes_, p_.integrator.mass,
+      [this](const double* x, const double* y, const double* z, double* fx, double* fy,
+             double* fz) { net_.forces(x, y, z, fx, fy, fz, 1); });
+}
+
+void LsmShell::set_integrator(const solid::Settings& s) {
+  CAPSIM_CHECK(s.substeps >= 1 && s.mass > 0, "invalid integrator settings");
+  const bool mass_changed = s.mass != p_.integrator.mass;
+  p_.integrator = s;
+  work_.verlet_force_valid = false;
+  if (mass_changed) {
+    omega_gershgorin_ = std::sqrt(net_.gershgorin() / s.mass);
+    omega_lanczos_ = solid::estimate_omega_max(
+        nodes_, s.mass,
+        [this](const double* x, const double* y, const double* z, double* fx, double* fy,
+               double* fz) { net_.forces(x, y, z, fx, fy, fz, 1); });
+  }
+}
+
+solid::Stability LsmShell::stability(double dt) const {
+  return solid::assess(omega_lanczos_, omega_gershgorin_, dt, p_.integrator, p_.k);
+}
+
+void LsmShell::check_stability(double dt) const {
+  last_dt_ = dt;
+  const std::string key = key_path_.empty() ? name() + ".k" : key_path_ + ".k";
+  solid::require_stable(stability(dt), name(), key, p_.k, p_.integrator);
+}
+
+void LsmShell::advance(const StepInfo& step) {
+  solid::Settings s = p_.integrator;
+  s.threads = std::max(1, step.threads);
+  const int threads = s.threads;
+  solid::advance(nodes_, work_, step.dt, s,
+                 [this, threads](const double* x, const double* y, const double* z, double* fx,
+                                 double* fy,
+                                 double* fz) { net_.forces(x, y, z, fx, fy, fz, threads); });
+}
+
+double LsmShell::elastic_energy() const {
+  return net_.energy(nodes_.x.data(), nodes_.y.data(), nodes_.z.data());
+}
+
+void LsmShell::report(GroupReport& r, const Units& units) const {
+  const std::string n = name() + ".";
+  const double E = young_modulus();
+  r.ok(n + "l_cap", l_cap_,
+       fmt::format("mean equilibrium spring length [dx] over {} springs ({:.3g} um)",
+                   net_.spring_count(), units.length_m(l_cap_) * 1e6));
+  r.ok(n + "E_cap", E,
+       fmt::format("shell Young's modulus 5 k/(2 l_cap) [m/(dx dt^2)] = {:.4g} Pa",
+                   units.pressure_Pa(E)));
+  r.ok(n + "nodes", double(nodes_.size()),
+       fmt::format("{} layers x {} nodes", p_.layers, per_layer_));
+  const solid::Stability st = stability(last_dt_);
+  const std::string meaning =
+      fmt::format("omega_max*dt/substeps ({}; Lanczos {:.4g}, Gershgorin bound {:.4g} 1/dt; "
+                  "limit {:.3g})",
+                  solid::to_string(p_.integrator.method), omega_lanczos_, omega_gershgorin_,
+                  solid::stability_limit(p_.integrator.method));
+  if (st.omega_h > 0.5 * st.limit)
+    r.warn(n + "omega_max*dt", st.omega_h, meaning,
+           fmt::format("above half the stable limit: use substeps >= {} for accuracy",
+                       2 * st.substeps_needed));
+  else
+    r.ok(n + "omega_max*dt", st.omega_h, meaning);
+}
+
+void LsmShell::observe(Observables& out) const {
+  const NodeSet& s = nodes_;
+  const std::size_t N = s.size();
+  double c[3] = {0, 0, 0}, v[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < N; ++i) {
+    c[0] += s.x[i];
+    c[1] += s.y[i];
+    c[2] += s.z[i];
+    v[0] += s.vx[i];
+    v[1] += s.vy[i];
+    v[2] += s.vz[i];
+  }
+  for (int a = 0; a < 3; ++a) {
+    c[a] /= double(N);
+    v[a] /= double(N);
+  }
+  Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d L = Eigen::Vector3d::Zero();
+  double rg = 0;
+  for (std::size_t i = 0; i < N; ++i) {
+    const Eigen::Vector3d r(s.x[i] - c[0], s.y[i] - c[1], s.z[i] - c[2]);
+    const Eigen::Vector3d u(s.vx[i] - v[0], s.vy[i] - v[1], s.vz[i] - v[2]);
+    I += r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose();
+    L += r.cross(u);
+    rg += r.squaredNorm();
+  }
+  const Eigen::Vector3d w = I.ldlt().solve(L);
+  double rm = 0;
+  for (std::size_t i = 0; i < per_layer_; ++i) {
+    const double dx = s.x[i] - c[0], dy = s.y[i] - c[1], dz = s.z[i] - c[2];
+    rm += std::sqrt(dx * dx + dy * dy + dz * dz);
+  }
+  rm /= double(per_layer_);
+  out.add("com_x", "dx", c[0]);
+  out.add("com_y", "dx", c[1]);
+  out.add("com_z", "dx", c[2]);
+  out.add("vcom_x", "dx/dt", v[0]);
+  out.add("vcom_y", "dx/dt", v[1]);
+  out.add("vcom_z", "dx/dt", v[2]);
+  out.add("omega_x", "1/dt", w[0]);
+  out.add("omega_y", "1/dt", w[1]);
+  out.add("omega_z", "1/dt", w[2]);
+  out.add("r_mean", "dx", rm);
+  out.add("r_gyr", "dx", std::sqrt(rg / double(N)));
+  out.add("e_elastic", "m*dx^2/dt^2", elastic_energy());
+  out.add("e_kinetic", "m*dx^2/dt^2", kinetic_energy());
+}
+
+std::size_t LsmShell::memory_bytes() const {
+  std::size_t b = nodes_.memory_bytes() + net_.memory_bytes() + work_.memory_bytes() +
+                  adhesive_.size() * sizeof(std::int32_t);
+  for (const Surface& s : surfaces_)
+    b += s.faces.size() * sizeof(std::int32_t);
+  return b;
+}
+
+} // namespace capsim::body
+
+namespace capsim::modules {
+
+void register_lsm_shell(Registry& registry) {
+  ModuleInfo<ElasticBody> info;
+  info.name = "lsm_shell";
+  info.summary = "Capsule shell: concentric triangulated (icosphere) lattice-spring layers";
+  info.schema = body::lsm_shell_schema();
+  info.create = [](const ParamSet& p, const BuildContext& ctx) -> std::unique_ptr<ElasticBody> {
+    return std::make_unique<body::LsmShell>(ctx.name, body::lsm_shell_params(p, ctx.key_path),
+                                            ctx.key_path);
+  };
+  info.memory_estimate = [](const ParamSet& p) {
+    return body::lsm_shell_memory_estimate(body::lsm_shell_params(p));
+  };
+  info.doc =
+      "Layers of a subdivided icosahedron (642 nodes/layer at level 3) joined by harmonic springs "
+      "F = -k (r - r_eq) r_vec / r along the triangle edges and, between adjacent layers, from "
+      "each node to its counterpart and its neighbours' counterparts (paper: 14,724 springs). "
+      "E_cap = 5 k/(2 l_cap). Integrator rk4 (paper) or verlet, optional sub-cycling. See "
+      "docs/modules/lsm_shell.md.";
+  registry.add_body(std::move(info));
+}
+
+} // namespace capsim::modules

@@ -1,0 +1,120 @@
+#include "bench_solids.hpp"
+
+#include <capsim/body/lsm_shell.hpp>
+#include <capsim/body/lsm_substrate.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstddef>
+#include <ostream>
+#include <sstream>
+
+namespace capsim::bench {
+
+namespace {
+using clock_type = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+}
+
+template <class F>
+std::vector<double> time_reps(int reps, F&& f) {
+  std::vector<double> t;
+  t.reserve(std::size_t(reps));
+  for (int r = 0; r < reps; ++r) {
+    const auto t0 = clock_type::now();
+    f(r);
+    t.push_back(std::chrono::duration<double>(clock_type::now() - t0).count());
+  }
+  return t;
+}
+} // namespace
+
+int run_solids_benchmark(const std::vector<std::string>& args, std::ostream& out) {
+  int reps = 200;
+  std::vector<int> threads{1, 2};
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--reps" && i + 1 < args.size()) {
+      reps = std::max(5, std::stoi(args[++i]));
+    } else if (args[i] == "--threads" && i + 1 < args.size()) {
+      threads.clear();
+      std::stringstream ss(args[++i]);
+      std::string item;
+      while (std::getline(ss, item, ','))
+        if (!item.empty()) threads.push_back(std::max(1, std::stoi(item)));
+    } else {
+      out << "usage: solids [--reps N] [--threads 1,2]\n";
+      return 2;
+    }
+  }
+  body::SubstrateParams sp; // paper: 72 x 42 x 9, k = 5e-6
+  body::ShellParams cp;     // paper: R = 12.5, 3 layers, 642 nodes per layer, k = 1e-4
+  cp.center = {35, 20, 16};
+  body::LsmSubstrate substrate("substrate", sp);
+  body::LsmShell shell("capsule", cp);
+
+  // Streaming reference: 19 doubles per cell of the 70 x 40 x 46 D3Q19 box, read + written.
+  const std::ptrdiff_t cells = 70 * 40 * 46, q = 19, n = cells * q;
+  std::vector<double> src(static_cast<std::size_t>(n)), dst(static_cast<std::size_t>(n));
+
+  out << fmt::format("solids benchmark: substrate {}x{}x{} ({} nodes, {} springs), shell {} nodes "
+                     "({} springs); {} timed steps per case, medians\n",
+                     sp.nx, sp.ny, sp.nz, substrate.nodes().size(), substrate.bond_count(),
+                     shell.nodes().size(), shell.network().spring_count(), reps);
+  out << fmt::format("reference: streaming copy of 19 doubles/cell over 70x40x46 cells ({:.1f} MB "
+                     "read + {:.1f} MB written per step)\n",
+                     n * 8e-6, n * 8e-6);
+  out << fmt::format("{:>8} {:>7} {:>14} {:>12} {:>12} {:>14} {:>8}\n", "method", "threads",
+                     "substrate [ms]", "shell [ms]", "total [ms]", "reference [ms]", "ratio");
+  bool met = true;
+  for (int t : threads) {
+    double* s = src.data();
+    double* d = dst.data();
+#pragma omp parallel for num_threads(t) schedule(static)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      s[i] = 1.0 + 1e-9 * double(i % 19);
+      d[i] = 0.0;
+    }
+    auto stream = [&](int) {
+#pragma omp parallel for simd num_threads(t) schedule(static)
+      for (std::ptrdiff_t i = 0; i < n; ++i)
+        d[i] = s[i];
+      std::swap(s, d);
+    };
+    time_reps(5, stream);
+    const double ref = median(time_reps(reps, stream));
+    for (solid::Method m : {solid::Method::RK4, solid::Method::Verlet}) {
+      solid::Settings ss = sp.integrator, cs = cp.integrator;
+      ss.method = cs.method = m;
+      substrate.set_integrator(ss);
+      shell.set_integrator(cs);
+      const StepInfo info{0, 1.0, t};
+      auto sub = [&](int) { substrate.advance(info); };
+      auto cap = [&](int) { shell.advance(info); };
+      time_reps(5, sub);
+      time_reps(5, cap);
+      const double ts = median(time_reps(reps, sub));
+      const double tc = median(time_reps(reps, cap));
+      const double ratio = (ts + tc) / ref;
+      if (m == solid::Method::RK4 && ratio > 1.5) met = false;
+      out << fmt::format("{:>8} {:>7} {:>14.4f} {:>12.4f} {:>12.4f} {:>14.4f} {:>8.3f}\n",
+                         solid::to_string(m), t, 1e3 * ts, 1e3 * tc, 1e3 * (ts + tc), 1e3 * ref,
+                         ratio);
+    }
+  }
+  out << fmt::format(
+      "target (RK4 substrate + shell <= 1.5 x reference at every thread count): {}\n",
+      met ? "met" : "NOT met");
+  if (substrate.find_non_finite() >= 0 || shell.find_non_finite() >= 0) {
+    out << "error: non-finite state after the benchmark\n";
+    return 1;
+  }
+  return 0;
+}
+
+} // namespace capsim::bench
