@@ -15,3 +15,14 @@ if(TARGET capsim::lbm_d3q19)
                          PROPERTIES LABELS "example")
   endif()
 endif()
+if(TARGET capsim::lsm_shell AND TARGET capsim::lsm_substrate AND TARGET capsim::adhesion_bell
+   AND TARGET capsim::adhesion_morse)
+  add_subdirectory(pull_off)
+  if(CAPSIM_BUILD_TESTS)
+    add_test(NAME example:pull_off
+             COMMAND pull_off_example ${CMAKE_CURRENT_BINARY_DIR}/pull-off-out
+                     ${CMAKE_CURRENT_SOURCE_DIR}/pull_off/bell.yaml
+                     ${CMAKE_CURRENT_SOURCE_DIR}/pull_off/morse.yaml --set run.steps=200)
+    set_tests_properties(example:pull_off PROPERTIES LABELS "example")
+  endif()
+endif()
