@@ -26,3 +26,12 @@ if(TARGET capsim::lsm_shell AND TARGET capsim::lsm_substrate AND TARGET capsim::
     set_tests_properties(example:pull_off PROPERTIES LABELS "example")
   endif()
 endif()
+if(TARGET capsim::lsm_shell AND TARGET capsim::lsm_substrate AND TARGET capsim::adhesion_common)
+  add_subdirectory(user_adhesion)
+  if(CAPSIM_BUILD_TESTS)
+    add_test(NAME example:user_adhesion
+             COMMAND user_adhesion_example ${CMAKE_CURRENT_SOURCE_DIR}/user_adhesion/scene.yaml
+                     ${CMAKE_CURRENT_BINARY_DIR}/user-adhesion-out)
+    set_tests_properties(example:user_adhesion PROPERTIES LABELS "example")
+  endif()
+endif()

@@ -40,9 +40,9 @@
 #include <string>
 #include <vector>
 
-namespace capsim {
-void register_contract_adhesion_models(Registry &registry);
-}
+#include "soft_glue.hpp" // examples/user_adhesion: the contract covers user models too
+
+#include <capsim/modules.hpp>
 
 using namespace capsim;
 using adhesion::PointBody;
@@ -52,7 +52,8 @@ namespace {
 const Registry &registry() {
   static const Registry reg = [] {
     Registry r;
-    register_contract_adhesion_models(r);
+    register_builtin_modules(r);     // every adhesion module compiled in
+    example::register_soft_glue(r);  // and the user-model template
     return r;
   }();
   return reg;
@@ -127,8 +128,10 @@ std::optional<double> documented_jump(const std::string &name, double &documente
     return pot.force_jump();
   }
 #endif
-  (void)name;
-  (void)documented_cutoff;
+  if (name == "soft_glue") { // force and energy both vanish at r_c (soft_glue.hpp)
+    documented_cutoff = 2.0;
+    return 0.0;
+  }
   return std::nullopt;
 }
 
@@ -253,7 +256,10 @@ TEST_CASE("contract: behaviour at the cut-off") {
     double documented_rc = 0;
     if (const auto jump = documented_jump(name, documented_rc)) {
       CHECK(rc == Approx(documented_rc).epsilon(1e-9));
-      CHECK(p.at(rc * (1 - 1e-12)).second == Approx(*jump).epsilon(1e-6).margin(1e-12 * fmax));
+      // A documented jump of 0 means a continuous force: 1e-12 rc inside the cut-off it is of
+      // order 1e-12 rc |f'|, so allow 1e-9 fmax there; a real jump must match to 1e-12 fmax.
+      const double margin = (*jump == 0.0 ? 1e-9 : 1e-12) * fmax;
+      CHECK(p.at(rc * (1 - 1e-12)).second == Approx(*jump).epsilon(1e-6).margin(margin));
     } else {
       WARN("no documented cut-off treatment known to the contract test for " << name);
     }

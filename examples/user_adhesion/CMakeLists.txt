@@ -1,0 +1,13 @@
+cmake_minimum_required(VERSION 3.22)
+project(capsim_user_adhesion_example LANGUAGES CXX)
+if(NOT TARGET capsim::capsim)
+  find_package(capsim REQUIRED)
+endif()
+add_executable(user_adhesion_example main.cpp)
+set_target_properties(user_adhesion_example PROPERTIES OUTPUT_NAME user_adhesion)
+target_compile_features(user_adhesion_example PRIVATE cxx_std_20)
+# capsim::adhesion_common: the cell list shared by capsim's own adhesion models.
+target_link_libraries(user_adhesion_example PRIVATE capsim::capsim capsim::adhesion_common)
+if(TARGET capsim_warnings)
+  target_link_libraries(user_adhesion_example PRIVATE capsim_warnings)
+endif()
