@@ -1,0 +1,161 @@
+// capsim/coupling/bounce_back.hpp -- coupling `bounce_back`: moving linked bounce-back between
+// the lattice-Boltzmann fluid and the triangulated surfaces of lattice-spring bodies.
+//
+// What it models
+//   The no-slip condition on every body surface in contact with fluid (a capsule's "outer"
+//   surface, its "inner" surface facing the enclosed fluid, a substrate's "top") and the
+//   momentum the fluid and the solid exchange there (Ladd 1994; the LBM/LSM coupling of
+//   Alexeev, Verberg & Balazs 2005, paper sec. 2.3). Lattice cells inside solid material
+//   (between a shell's outer and inner layers, below a substrate's top) are cell_solid and carry
+//   no fluid; the fluid enclosed by a capsule is simulated and is separate from the outside.
+//
+// Formulas (lattice units dx = dt = 1, c_s^2 = 1/3)
+//   Link: a lattice segment x -> x + c_q from a fluid cell x to a solid cell x + c_q. It crosses
+//     the surface at the point X = sum_i lambda_i r_i of one triangle (quads are split into two
+//     triangles along their 0-2 diagonal), lambda_i barycentric, sum lambda_i = 1.
+//   Wall velocity:  u_w = sum_i lambda_i v_i                (v_i node velocities)
+//   Bounce-back (done by the fluid): f_qbar(x, t+1) = f*_q(x, t) - 2 w_q rho0 (c_q.u_w)/c_s^2,
+//     momentum to the solid  p = (f*_q + f_qbar) c_q.
+//   Force on node i:  F_i = sum_links lambda_i p / dt   (same weights: equal and opposite).
+//   Two-step average (paper's stabilisation, average_two_steps: true):
+//     F_i(applied, n) = (F_i(n) + F_i(n-1))/2,  v_i in u_w := (v_i(t_{n+1}) + v_i(t_n))/2.
+//   Cells a moving surface covers: their mass rho and momentum rho u leave the fluid; the
+//     momentum goes to the nodes of the nearest surface crossing in the cell's z column.
+//   Cells it uncovers: equilibrium at u = u_w (nearest crossing) and
+//     rho = mean(rho of fluid neighbours that were fluid before) + delta,
+//     delta = the mass debt of the ledger shared over this step's new cells, |delta| <=
+//     mass_correction_limit * rho (mass_correction: true); the body loses rho u_w.
+//   Mass ledger: debt D = covered mass - uncovered mass - sum_links(-6 w_q rho_ref c_q.u_w);
+//     rho_ref = mean fluid density after the first geometry update (= rho0 for a fresh fluid).
+//
+// Geometry algorithm (cost grows with the surface, not with the box)
+//   Inside/outside: each triangle is rasterised onto the vertical lattice lines (x, y integer)
+//   that pierce it (per-face bounding box, watertight edge tests with a symbolic perturbation
+//   for lines through edges or vertices). In each column of the body's bounding box the
+//   crossings are sorted by height; walking down from above, a face whose normal points up
+//   enters solid material (+1), one whose normal points down leaves it (-1); cells with depth
+//   > 0 are solid (a cell centre exactly on a surface is solid). An open surface (substrate
+//   top) thus makes everything below it solid down to z = 0.
+//   Links: the same rasterisation along the 9 lattice line families of D3Q19 (3 axes, 6 face
+//   diagonals); each crossing whose fluid-side end is a fluid cell and whose other end is a
+//   solid cell is one link. Duplicates (overlapping surfaces) are dropped.
+//
+// Parameters (schema keys)
+//   average_two_steps     bool  true   -       average forces and wall velocities over 2 steps
+//   mass_correction       bool  true   -       repay the mass ledger through uncovered cells
+//   mass_correction_limit real  0.01   1       max relative density change per uncovered cell
+//   max_wall_mach         real  0.5    1       |u_w|/c_s above this stops the run
+//   verify_links          bool  false  -       check every fluid cell next to solid has a link
+//
+// YAML
+//   coupling: {model: bounce_back, average_two_steps: true}
+//
+// Restrictions: D3Q19 fluids only (the 18 link directions are the 9 line families). A closed
+//   surface must stay inside z in [-1/2, nz - 1/2] (the flat walls); an open surface must span
+//   the periodic x-y box. Walls or z-periodicity of the fluid are not visible through the Fluid
+//   interface: an open surface (substrate) needs the bottom wall of the fluid below it.
+//
+// References
+//   Ladd, J. Fluid Mech. 271, 285 (1994) (moving bounce-back, covering/uncovering).
+//   Bouzidi, Firdaouss & Lallemand, Phys. Fluids 13, 3452 (2001) (not used: links are halfway).
+//   Alexeev, Verberg & Balazs, Macromolecules 38, 10244 (2005); Soft Matter 2, 499 (2006)
+//   (LBM/LSM fluid-filled capsules). docs/modules/coupling_bounce_back.md.
+#pragma once
+
+#include <capsim/core/params.hpp>
+#include <capsim/interfaces/coupling.hpp>
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace capsim {
+class Registry;
+}
+
+namespace capsim::coupling {
+
+namespace detail {
+struct BounceBackState; // geometry work arrays and per-body buffers (bounce_back.cpp)
+}
+
+/// Typed parameters (designated initialisers welcome).
+struct BounceBackParams {
+  bool average_two_steps = true;
+  bool mass_correction = true;
+  double mass_correction_limit = 0.01;
+  double max_wall_mach = 0.5;
+  bool verify_links = false;
+  std::string key_path = "coupling"; ///< prefix of ConfigError key paths
+
+  static BounceBackParams from(const ParamSet& p, const std::string& key_path = "coupling");
+};
+
+/// Schema of the `bounce_back` coupling.
+Schema bounce_back_schema();
+
+/// Counters of the last geometry update and of the run so far.
+struct BounceBackStats {
+  std::size_t links = 0;          ///< links of the last geometry update
+  std::size_t solid_cells = 0;    ///< cells flagged solid (all bodies)
+  std::size_t fallback_links = 0; ///< links found only by verify_links (last update)
+  std::int64_t covered = 0;       ///< cells turned solid so far (after the first update)
+  std::int64_t uncovered = 0;     ///< cells turned fluid so far
+  double mass_covered = 0;        ///< mass removed with covered cells [m]
+  double mass_uncovered = 0;      ///< mass given to uncovered cells [m]
+  double mass_wall = 0;           ///< estimated mass the moving-wall term gave the fluid [m]
+  double mass_initial = 0;        ///< fluid mass after the first geometry update [m]
+  double rho_ref = 1;             ///< reference density of the ledger [m/dx^3]
+  /// Estimated fluid mass change since the first update (the ledger) [m].
+  double ledger() const { return mass_uncovered - mass_covered + mass_wall; }
+};
+
+class BounceBack final : public Coupling {
+public:
+  explicit BounceBack(const BounceBackParams& params);
+  ~BounceBack() override;
+
+  std::string_view model() const override { return "bounce_back"; }
+  void bind(Fluid& fluid, std::span<ElasticBody* const> bodies) override;
+  void hydrodynamic_forces(const StepInfo& step, const BoundaryLinks& links) override;
+  void update_geometry(const StepInfo& step, BoundaryLinks& links) override;
+  void report(GroupReport& report, const Units& units) const override;
+  void observe(Observables& out) const override;
+  std::size_t memory_bytes() const override;
+
+  // --- extras (tests, tools) ------------------------------------------------------------
+  const BounceBackParams& params() const { return p_; }
+  const BounceBackStats& stats() const { return stats_; }
+  /// Total hydrodynamic force applied to body b in the last hydrodynamic_forces call.
+  std::array<double, 3> body_force(std::size_t b) const;
+  /// Links of the last geometry update that belong to body b.
+  std::size_t body_links(std::size_t b) const;
+  /// Momentum the fluid has given up but the bodies have not received yet (the half step of
+  /// the two-step average and the impulses of covered/uncovered cells waiting for the next
+  /// force phase). Fluid + bodies + this is conserved exactly.
+  std::array<double, 3> momentum_in_transit() const;
+  /// Exact relative fluid mass drift since the first geometry update (scans the fluid).
+  double mass_drift() const;
+
+private:
+  BounceBackParams p_;
+  BounceBackStats stats_;
+  std::unique_ptr<detail::BounceBackState> impl_;
+};
+
+/// `capsim bench coupling [--steps N] [--reps N] [--threads N]`: time of the coupling phases
+/// (hydrodynamic_forces + geometry_update) against the fluid phases for the paper's scene
+/// geometry (capsule R = 12.5 above a substrate surface in the 70x40x46 box). Writes to `out`.
+int run_benchmark(const std::vector<std::string>& args, std::ostream& out);
+
+} // namespace capsim::coupling
+
+namespace capsim::modules {
+/// Registers coupling `bounce_back` and benchmark `coupling`.
+void register_coupling_bounce_back(Registry& registry);
+} // namespace capsim::modules

@@ -1,0 +1,188 @@
+// benchmark.cpp -- `capsim bench coupling`: the coupling's share of the step for the paper's
+// scene geometry: the 70x40x46 D3Q19 box (tau 1, top wall moving), a 3-layer lsm_shell capsule
+// of outer radius 12.5 whose lowest point is 1.5 dx above a flat substrate surface (72 x 42
+// nodes spanning the periodic box at z = 8.5, the top of a 9-layer substrate). The capsule
+// drifts at 1e-3 dx/dt so that cells are covered and uncovered as in a run. Reported: medians
+// over repetitions of the per-step time of the fluid phases (boundaries + collide/stream) and
+// of the coupling phases (hydrodynamic_forces + geometry_update), and their ratio.
+#include <capsim/body/lsm_shell.hpp>
+#include <capsim/core/error.hpp>
+#include <capsim/core/scheduler.hpp>
+#include <capsim/coupling/bounce_back.hpp>
+#include <capsim/fluid/lbm_d3q19.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace capsim::coupling {
+
+namespace {
+
+/// The substrate's top surface as a fixed quad grid (the coupling sees only the surface).
+class FlatSurface final : public ElasticBody {
+public:
+  FlatSurface(int mx, int my, double x0, double y0, double z) : ElasticBody("substrate") {
+    nodes_.resize(std::size_t(mx) * std::size_t(my));
+    for (int j = 0; j < my; ++j)
+      for (int i = 0; i < mx; ++i) {
+        const std::size_t n = std::size_t(i) + std::size_t(mx) * std::size_t(j);
+        nodes_.x[n] = x0 + i;
+        nodes_.y[n] = y0 + j;
+        nodes_.z[n] = z;
+        nodes_.fixed[n] = 1;
+      }
+    Surface top{"top", 4, {}};
+    for (int j = 0; j + 1 < my; ++j)
+      for (int i = 0; i + 1 < mx; ++i) {
+        const std::int32_t a = i + mx * j;
+        top.faces.insert(top.faces.end(), {a, a + 1, a + 1 + mx, a + mx});
+      }
+    surfaces_.push_back(std::move(top));
+  }
+  std::string_view model() const override { return "flat_surface"; }
+  std::span<const Surface> surfaces() const override { return surfaces_; }
+  std::span<const std::int32_t> adhesive_nodes() const override { return {}; }
+  double node_mass() const override { return 1.0; }
+  void check_stability(double) const override {}
+  void advance(const StepInfo&) override {}
+  double elastic_energy() const override { return 0.0; }
+  void report(GroupReport&, const Units&) const override {}
+  void observe(Observables&) const override {}
+  std::size_t memory_bytes() const override { return nodes_.memory_bytes(); }
+
+private:
+  std::vector<Surface> surfaces_;
+};
+
+/// A body with another body's nodes and surfaces that never moves (--frozen): the coupling's
+/// cost does not depend on the shell's dynamics.
+class Frozen final : public ElasticBody {
+public:
+  explicit Frozen(const ElasticBody& b) : ElasticBody(b.name()) {
+    nodes_ = b.nodes();
+    for (const Surface& s : b.surfaces())
+      surfaces_.push_back(s);
+  }
+  std::string_view model() const override { return "frozen"; }
+  std::span<const Surface> surfaces() const override { return surfaces_; }
+  std::span<const std::int32_t> adhesive_nodes() const override { return {}; }
+  double node_mass() const override { return 1.0; }
+  void check_stability(double) const override {}
+  void advance(const StepInfo&) override {}
+  double elastic_energy() const override { return 0.0; }
+  void report(GroupReport&, const Units&) const override {}
+  void observe(Observables&) const override {}
+  std::size_t memory_bytes() const override { return nodes_.memory_bytes(); }
+
+private:
+  std::vector<Surface> surfaces_;
+};
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+}
+
+} // namespace
+
+int run_benchmark(const std::vector<std::string>& args, std::ostream& out) {
+  int steps = 200, reps = 5, threads = 1, warmup = 20;
+  double drift = 1e-3;
+  bool frozen = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    auto next = [&](int& v) {
+      if (i + 1 >= args.size())
+        throw ConfigError("bench coupling " + args[i], "", "an integer", "");
+      v = std::stoi(args[++i]);
+      if (v < 1) throw ConfigError("bench coupling " + args[i - 1], args[i], ">= 1", "");
+    };
+    if (args[i] == "--steps")
+      next(steps);
+    else if (args[i] == "--reps")
+      next(reps);
+    else if (args[i] == "--threads")
+      next(threads);
+    else if (args[i] == "--warmup")
+      next(warmup);
+    else if (args[i] == "--static")
+      drift = 0.0;
+    else if (args[i] == "--frozen")
+      frozen = true;
+    else {
+      out << "usage: capsim bench coupling [--steps N] [--reps N] [--threads N] [--warmup N] "
+             "[--static] [--frozen]\n";
+      return 2;
+    }
+  }
+  System sys(Units::paper());
+  LbmD3Q19Params fp;
+  fp.nx = 70;
+  fp.ny = 40;
+  fp.nz = 46;
+  fp.tau = 1.0;
+  fp.top_wall_velocity = 1e-4;
+  sys.fluid = std::make_unique<LbmD3Q19>(fp);
+  body::ShellParams sp;
+  sp.center = {35.0, 20.0, 8.5 + 1.5 + 12.5};
+  sp.radius = 12.5;
+  auto shell = std::make_unique<body::LsmShell>("capsule", sp, "bodies[0]");
+  for (auto& v : shell->nodes().vx)
+    v = drift;
+  if (frozen)
+    sys.bodies.push_back(std::make_unique<Frozen>(*shell));
+  else
+    sys.bodies.push_back(std::move(shell));
+  sys.bodies.push_back(std::make_unique<FlatSurface>(72, 42, -1.0, -1.0, 8.5));
+  sys.coupling = std::make_unique<BounceBack>(BounceBackParams{});
+  std::vector<ElasticBody*> ptrs;
+  for (auto& b : sys.bodies)
+    ptrs.push_back(b.get());
+  sys.coupling->bind(*sys.fluid, ptrs);
+
+  RunConfig rc;
+  rc.threads = threads;
+  rc.check_interval = 1000000;
+  Scheduler sched(sys, rc);
+  sched.run(warmup);
+  std::vector<double> fluid_ms, hydro_ms, geom_ms, solid_ms, ratio;
+  for (int r = 0; r < reps; ++r) {
+    const auto before = sched.phase_seconds();
+    sched.run(steps);
+    const auto after = sched.phase_seconds();
+    auto ms = [&](Phase p) {
+      return 1e3 * (after[std::size_t(p)] - before[std::size_t(p)]) / double(steps);
+    };
+    const double f = ms(Phase::fluid_boundaries) + ms(Phase::fluid_collide_stream);
+    const double h = ms(Phase::hydrodynamic_forces), g = ms(Phase::geometry_update);
+    fluid_ms.push_back(f);
+    hydro_ms.push_back(h);
+    geom_ms.push_back(g);
+    solid_ms.push_back(ms(Phase::solid_advance));
+    ratio.push_back((h + g) / f);
+  }
+  const auto* cpl = static_cast<const BounceBack*>(sys.coupling.get());
+  const auto& st = cpl->stats();
+  out << fmt::format("capsim bench coupling: 70x40x46 D3Q19, capsule R=12.5 (3 x 642 nodes) "
+                     "above a 72x42 substrate surface, {} threads, {} reps x {} steps "
+                     "(+{} warm-up)\n",
+                     threads, reps, steps, warmup);
+  out << fmt::format("links {}  (capsule {}, substrate {}), solid cells {}, covered {}, "
+                     "uncovered {}\n",
+                     st.links, cpl->body_links(0), cpl->body_links(1), st.solid_cells, st.covered,
+                     st.uncovered);
+  out << fmt::format("{:<34} {:>10}\n", "median per step", "ms");
+  out << fmt::format("{:<34} {:>10.4f}\n", "fluid (boundaries + collide_stream)", median(fluid_ms));
+  out << fmt::format("{:<34} {:>10.4f}\n", "coupling hydrodynamic_forces", median(hydro_ms));
+  out << fmt::format("{:<34} {:>10.4f}\n", "coupling geometry_update", median(geom_ms));
+  out << fmt::format("{:<34} {:>10.4f}\n", "solid_advance (for reference)", median(solid_ms));
+  out << fmt::format("{:<34} {:>9.1f}%  (target <= 30%)\n", "coupling / fluid",
+                     100 * median(ratio));
+  return 0;
+}
+
+} // namespace capsim::coupling

@@ -1,0 +1,840 @@
+// bounce_back.cpp -- the moving linked bounce-back coupling: geometry (solid cells, links,
+// covered/uncovered cells), force spreading, two-step averaging, mass ledger, registration.
+//
+// Cost model. Per step every phase touches only the surface: the triangles of every body
+// (rasterised onto the lattice lines that pierce each one, found from the triangle's own
+// bounding box), the solid cells of each body (the columns of the body's bounding box), and
+// the links. Box-sized arrays exist (a stamp per cell to compare the solid sets of two steps
+// without clearing, a 19-bit link mask per cell to drop duplicate links) but are never scanned:
+// every entry written is reset through the lists that wrote it. All work arrays keep their
+// capacity, so after the first steps nothing is allocated.
+#include <capsim/coupling/bounce_back.hpp>
+
+#include "raster.hpp"
+
+#include <capsim/core/error.hpp>
+#include <capsim/core/registry.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <tuple>
+#include <utility>
+
+namespace capsim::coupling {
+
+namespace {
+using detail::Hit;
+using detail::Tri;
+
+constexpr double kCs2 = 1.0 / 3.0;
+
+std::string key(const BounceBackParams& p, const char* name) {
+  return p.key_path.empty() ? std::string(name) : p.key_path + "." + name;
+}
+
+void validate(const BounceBackParams& p) {
+  if (!(p.mass_correction_limit >= 0.0 && p.mass_correction_limit <= 0.1))
+    throw ConfigError(key(p, "mass_correction_limit"), fmt::format("{}", p.mass_correction_limit),
+                      "[0, 0.1]", "1", "relative density change allowed per uncovered cell");
+  if (!(p.max_wall_mach > 0.0 && p.max_wall_mach <= 1.5))
+    throw ConfigError(key(p, "max_wall_mach"), fmt::format("{}", p.max_wall_mach), "(0, 1.5]", "1",
+                      "wall Mach number |u_w|/c_s at which the run stops");
+}
+
+/// A solid cell of one body and the surface crossing nearest to it in its column.
+struct SolidRec {
+  std::int64_t cell;
+  std::int32_t tri;
+  std::uint16_t body;
+  float l1, l2;
+};
+
+/// A z-line crossing (classification).
+struct ZCross {
+  std::int32_t col;
+  std::int32_t tri;
+  double z;
+  float l1, l2;
+  int k;    // highest cell index on the far side of this crossing (walking down)
+  int sign; // +1 enters solid walking down (normal up), -1 leaves it
+};
+
+struct BodyState {
+  ElasticBody* body = nullptr;
+  std::vector<std::int32_t> tris;        // 3 node indices per triangle (quads split along 0-2)
+  std::vector<std::uint8_t> tri_surface; // index of the surface each triangle belongs to
+  bool closed = true;                    // every surface closed (each edge shared by two faces)
+  bool open_checked = false;
+  std::size_t nodes = 0;
+  std::vector<double> f_prev, f_cur, v_prev, vbar, imp; // 3 per node, xyz interleaved
+  bool imp_pending = false;
+  std::array<double, 3> force{};
+  std::size_t links = 0;
+  // work arrays
+  std::vector<Tri> tv;
+  std::vector<ZCross> zc, zs;
+  std::vector<std::int32_t> col_start;
+};
+
+} // namespace
+
+struct detail::BounceBackState {
+  Fluid* fluid = nullptr;
+  GridExtent ext;
+  std::int64_t nxy = 0, ncell = 0;
+  int qdir[3][3][3]{};
+  int c[19][3]{};
+  double w[19]{};
+  std::vector<BodyState> bodies;
+
+  std::vector<std::uint32_t> stamp; // 2 epoch: solid now; 2 epoch + 1: uncovered now
+  std::uint32_t epoch = 0;
+  std::vector<std::uint32_t> linkbits; // bit q: link (cell, q) exists; bit 31: cell verified
+
+  std::vector<SolidRec> cur, prev, covered, uncovered;
+  std::vector<std::int64_t> re_cell;
+  std::vector<double> re_rho, re_ux, re_uy, re_uz;
+
+  // Per-link data besides BoundaryLinks: body, nodes and weights of the crossing.
+  std::vector<std::uint16_t> lbody;
+  std::vector<std::int32_t> ln; // 3 per link
+  std::vector<double> lw;       // 3 per link
+  std::size_t nlinks = 0;
+  bool first = true;
+  // Segments with fluid at both ends that cross a surface. A line grazing a convex surface
+  // crosses it twice within one segment (legitimate); crossings of two different surfaces
+  // within one segment mean the solid between them is thinner than a link (a leak).
+  struct Candidate {
+    std::int64_t lo, hi;
+    std::int32_t family;
+    std::uint32_t surface; // body << 8 | surface index
+  };
+  std::vector<Candidate> cand;
+  std::int64_t pierced = 0;
+  std::int64_t pierced_cell = -1;
+  double max_wall_speed = 0;
+
+  std::int64_t wrap_cell(int x, int y, int z) const {
+    x %= ext.nx;
+    if (x < 0) x += ext.nx;
+    y %= ext.ny;
+    if (y < 0) y += ext.ny;
+    return x + std::int64_t(ext.nx) * (y + std::int64_t(ext.ny) * z);
+  }
+};
+
+// ------------------------------------------------------------------------------------------
+BounceBackParams BounceBackParams::from(const ParamSet& p, const std::string& key_path) {
+  BounceBackParams r;
+  r.average_two_steps = p.boolean("average_two_steps");
+  r.mass_correction = p.boolean("mass_correction");
+  r.mass_correction_limit = p.real("mass_correction_limit");
+  r.max_wall_mach = p.real("max_wall_mach");
+  r.verify_links = p.boolean("verify_links");
+  r.key_path = key_path;
+  return r;
+}
+
+Schema bounce_back_schema() {
+  Schema s;
+  s.boolean("average_two_steps", true,
+            "average node forces and wall velocities over two successive steps (paper's "
+            "stabilisation)");
+  s.boolean("mass_correction", true,
+            "give the mass ledger's debt back through the density of uncovered cells");
+  s.real("mass_correction_limit", 0.01, 0.0, 0.1, "1",
+         "largest relative density change the correction gives one uncovered cell");
+  s.real("max_wall_mach", 0.5, 0.0, 1.5, "1",
+         "wall Mach number |u_w|/c_s at which the run stops with NumericalInstability", true);
+  s.boolean("verify_links", false,
+            "check that every fluid cell next to a solid cell has its link (diagnostic; adds "
+            "18 look-ups per boundary cell)");
+  return s;
+}
+
+BounceBack::BounceBack(const BounceBackParams& params)
+    : p_((validate(params), params)), impl_(std::make_unique<detail::BounceBackState>()) {}
+BounceBack::~BounceBack() = default;
+
+// ------------------------------------------------------------------------------------------
+void BounceBack::bind(Fluid& fluid, std::span<ElasticBody* const> bodies) {
+  auto& m = *impl_;
+  if (fluid.directions() != 19)
+    throw ConfigError(key(p_, "model"), "bounce_back", "a D3Q19 fluid", "",
+                      fmt::format("the bounce_back coupling needs the 18 moving directions of "
+                                  "D3Q19; fluid '{}' has {} directions",
+                                  fluid.model(), fluid.directions()));
+  m.fluid = &fluid;
+  m.ext = fluid.extent();
+  m.nxy = std::int64_t(m.ext.nx) * m.ext.ny;
+  m.ncell = m.nxy * m.ext.nz;
+  for (int q = 0; q < 19; ++q) {
+    const auto d = fluid.direction(q);
+    for (int k = 0; k < 3; ++k)
+      m.c[q][k] = d[std::size_t(k)];
+    m.w[q] = fluid.weight(q);
+    m.qdir[d[0] + 1][d[1] + 1][d[2] + 1] = q;
+  }
+  if (bodies.size() > 65535)
+    throw ConfigError(key(p_, "bodies"), fmt::format("{}", bodies.size()), "at most 65535", "");
+  m.bodies.clear();
+  for (ElasticBody* b : bodies) {
+    BodyState s;
+    s.body = b;
+    s.nodes = b->nodes().size();
+    const auto surfaces = b->surfaces();
+    if (surfaces.size() > 255)
+      throw ConfigError(b->name() + ".surfaces", fmt::format("{}", surfaces.size()), "at most 255",
+                        "");
+    for (const Surface& surf : surfaces) {
+      const auto si = std::uint8_t(&surf - surfaces.data());
+      const int vpf = surf.vertices_per_face;
+      if (vpf != 3 && vpf != 4)
+        throw ConfigError(b->name() + ".surfaces." + surf.name, fmt::format("{}", vpf), "3 or 4",
+                          "vertices per face");
+      std::map<std::pair<std::int32_t, std::int32_t>, int> edges;
+      for (std::size_t f = 0; f < surf.face_count(); ++f) {
+        const std::int32_t* v = surf.faces.data() + f * std::size_t(vpf);
+        for (int k = 0; k < vpf; ++k) {
+          if (v[k] < 0 || std::size_t(v[k]) >= s.nodes)
+            throw ConfigError(b->name() + ".surfaces." + surf.name, fmt::format("{}", v[k]),
+                              fmt::format("[0, {})", s.nodes), "node index",
+                              "surface refers to a node the body does not have");
+          edges[std::minmax(v[k], v[(k + 1) % vpf])]++;
+        }
+        s.tris.insert(s.tris.end(), {v[0], v[1], v[2]});
+        s.tri_surface.push_back(si);
+        if (vpf == 4) {
+          s.tris.insert(s.tris.end(), {v[0], v[2], v[3]});
+          s.tri_surface.push_back(si);
+        }
+      }
+      for (const auto& [e, n] : edges)
+        if (n != 2) s.closed = false;
+    }
+    for (auto* v : {&s.f_prev, &s.f_cur, &s.v_prev, &s.vbar, &s.imp})
+      v->assign(3 * s.nodes, 0.0);
+    s.tv.resize(s.tris.size() / 3);
+    m.bodies.push_back(std::move(s));
+  }
+  m.stamp.assign(std::size_t(m.ncell), 0);
+  m.linkbits.assign(std::size_t(m.ncell), 0);
+  m.first = true;
+}
+
+// ------------------------------------------------------------------------------------------
+namespace {
+
+// Classification of one body: z-line crossings -> sorted per column -> solid cells.
+void classify_body(detail::BounceBackState& m, BodyState& s, std::uint16_t bi) {
+  const auto& nd = s.body->nodes();
+  const std::size_t nt = s.tv.size();
+  double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
+  for (std::size_t i = 0; i < s.nodes; ++i) {
+    xmin = std::min(xmin, nd.x[i]);
+    xmax = std::max(xmax, nd.x[i]);
+    ymin = std::min(ymin, nd.y[i]);
+    ymax = std::max(ymax, nd.y[i]);
+  }
+  if (nt == 0 || !(xmax >= xmin)) return;
+  const int X0 = int(std::ceil(xmin)), X1 = int(std::floor(xmax));
+  const int Y0 = int(std::ceil(ymin)), Y1 = int(std::floor(ymax));
+  if (X0 > X1 || Y0 > Y1) return;
+  const int ncx = X1 - X0 + 1, ncy = Y1 - Y0 + 1;
+  const std::size_t ncol = std::size_t(ncx) * std::size_t(ncy);
+  s.zc.clear();
+  for (std::size_t t = 0; t < nt; ++t) {
+    detail::rasterise<2>(s.tv[t], [&](const Hit& h) {
+      ZCross z;
+      z.col = (h.U - X0) + ncx * (h.V - Y0);
+      z.tri = std::int32_t(t);
+      z.z = h.s;
+      z.l1 = float(h.l1);
+      z.l2 = float(h.l2);
+      // Normal up (side +1): walking down we enter the solid (+1); normal down: we leave it.
+      // The far side (below) is z < first lattice point above the crossing (raster.hpp).
+      z.sign = h.side > 0 ? 1 : -1;
+      z.k = detail::first_above(h.s, h.side, s.tv[t]) - 1;
+      s.zc.push_back(z);
+    });
+  }
+  // Counting sort by column.
+  s.col_start.assign(ncol + 1, 0);
+  for (const ZCross& z : s.zc)
+    s.col_start[std::size_t(z.col) + 1]++;
+  for (std::size_t i = 0; i < ncol; ++i)
+    s.col_start[i + 1] += s.col_start[i];
+  s.zs.resize(s.zc.size());
+  {
+    // col_start[i] is used as a cursor, then restored.
+    for (const ZCross& z : s.zc)
+      s.zs[std::size_t(s.col_start[std::size_t(z.col)]++)] = z;
+    for (std::size_t i = ncol; i > 0; --i)
+      s.col_start[i] = s.col_start[i - 1];
+    s.col_start[0] = 0;
+  }
+  const int nz = m.ext.nz;
+  if (!s.closed && !s.open_checked) {
+    // An open surface must cover every column of the periodic box, or cells beside its edge
+    // would face solid cells through no surface.
+    std::vector<std::uint8_t> seen(std::size_t(m.nxy), 0);
+    for (int Y = Y0; Y <= Y1; ++Y)
+      for (int X = X0; X <= X1; ++X) {
+        const std::size_t col = std::size_t(X - X0) + std::size_t(ncx) * std::size_t(Y - Y0);
+        if (s.col_start[col + 1] > s.col_start[col]) seen[std::size_t(m.wrap_cell(X, Y, 0))] = 1;
+      }
+    const auto missing = std::count(seen.begin(), seen.end(), std::uint8_t(0));
+    if (missing > 0)
+      throw ConfigError(s.body->name() + ".surfaces", fmt::format("{} uncovered columns", missing),
+                        fmt::format("an open surface spanning all {} x {} columns of the box",
+                                    m.ext.nx, m.ext.ny),
+                        "",
+                        "a surface with an edge (not closed) must span the periodic box "
+                        "(a substrate); close it or enlarge it");
+    s.open_checked = true;
+  }
+  for (int Y = Y0; Y <= Y1; ++Y)
+    for (int X = X0; X <= X1; ++X) {
+      const std::size_t col = std::size_t(X - X0) + std::size_t(ncx) * std::size_t(Y - Y0);
+      const int b = s.col_start[col], e = s.col_start[col + 1];
+      if (b == e) continue;
+      ZCross* z = s.zs.data() + b;
+      const int n = e - b;
+      for (int i = 1; i < n; ++i) // insertion sort, descending k then s (a handful per column)
+        for (int j = i;
+             j > 0 && (z[j].k > z[j - 1].k || (z[j].k == z[j - 1].k && z[j].z > z[j - 1].z)); --j)
+          std::swap(z[j], z[j - 1]);
+      int depth = 0;
+      int top = nz - 1; // highest cell not yet assigned
+      const ZCross* above = nullptr;
+      auto emit = [&](int lo, int hi, const ZCross* below) {
+        lo = std::max(lo, 0);
+        hi = std::min(hi, nz - 1);
+        for (int zc = hi; zc >= lo; --zc) {
+          const ZCross* near = above;
+          if (!near || (below && std::abs(below->z - zc) < std::abs(above->z - zc))) near = below;
+          m.cur.push_back({m.wrap_cell(X, Y, zc), near->tri, bi, near->l1, near->l2});
+        }
+      };
+      for (int i = 0; i < n; ++i) {
+        if (depth > 0 && z[i].k < top) emit(z[i].k + 1, top, &z[i]);
+        top = std::min(top, z[i].k);
+        depth += z[i].sign;
+        above = &z[i];
+      }
+      if (depth > 0) emit(0, top, nullptr);
+    }
+}
+
+template <int F>
+void find_links_family(detail::BounceBackState& m, BodyState& s, std::uint16_t bi, BoundaryLinks& L,
+                       const std::uint8_t* flags) {
+  constexpr detail::Family f = detail::kFamilies[F];
+  const int nz = m.ext.nz;
+  const int qplus = m.qdir[f.d[0] + 1][f.d[1] + 1][f.d[2] + 1];
+  const int qminus = m.qdir[1 - f.d[0]][1 - f.d[1]][1 - f.d[2]];
+  const std::size_t nt = s.tv.size();
+  for (std::size_t t = 0; t < nt; ++t) {
+    const Tri& tri = s.tv[t];
+    detail::rasterise<F>(tri, [&](const Hit& h) {
+      // The segment (S0 - 1, S0) holds the crossing, S0 = first lattice point above it.
+      const int S0 = detail::first_above(h.s, h.side, tri);
+      int Ss, Sf, q;
+      if (h.side > 0) { // fluid at larger s
+        Sf = S0;
+        Ss = S0 - 1;
+        q = qminus;
+      } else {
+        Ss = S0;
+        Sf = S0 - 1;
+        q = qplus;
+      }
+      auto coord = [&](int S, int k) { return h.U * f.alpha[k] + h.V * f.beta[k] + S * f.d[k]; };
+      const int zf = coord(Sf, 2), zs = coord(Ss, 2);
+      if (zf < 0 || zf >= nz || zs < 0 || zs >= nz) return; // the flat walls take it
+      const std::int64_t cf = m.wrap_cell(coord(Sf, 0), coord(Sf, 1), zf);
+      const std::int64_t cs = m.wrap_cell(coord(Ss, 0), coord(Ss, 1), zs);
+      const bool fluid_f = flags[cf] == cell_fluid, fluid_s = flags[cs] == cell_fluid;
+      if (!fluid_f) return;
+      if (fluid_s) { // crossed twice within one segment: decided after all surfaces
+        m.cand.push_back(
+            {std::min(cf, cs), std::max(cf, cs), F, (std::uint32_t(bi) << 8) | s.tri_surface[t]});
+        return;
+      }
+      std::uint32_t& bits = m.linkbits[std::size_t(cf)];
+      if (bits & (1u << q)) return; // another surface already links this segment
+      bits |= 1u << q;
+      L.cell.push_back(cf);
+      L.q.push_back(std::int8_t(q));
+      m.lbody.push_back(bi);
+      m.ln.insert(m.ln.end(), {tri.id[0], tri.id[1], tri.id[2]});
+      m.lw.insert(m.lw.end(), {h.l0, h.l1, h.l2});
+      ++s.links;
+    });
+  }
+}
+
+template <int... F>
+void find_links(detail::BounceBackState& m, BodyState& s, std::uint16_t bi, BoundaryLinks& L,
+                const std::uint8_t* flags, std::integer_sequence<int, F...>) {
+  (find_links_family<F>(m, s, bi, L, flags), ...);
+}
+
+} // namespace
+
+// ------------------------------------------------------------------------------------------
+void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
+  auto& m = *impl_;
+  CAPSIM_CHECK(m.fluid, "bounce_back: update_geometry before bind");
+  Fluid& fluid = *m.fluid;
+  const int nz = m.ext.nz;
+  const bool avg = p_.average_two_steps;
+
+  // 1. Node velocities for the walls, triangle vertices, box check.
+  for (std::size_t bi = 0; bi < m.bodies.size(); ++bi) {
+    BodyState& s = m.bodies[bi];
+    const NodeSet& nd = s.body->nodes();
+    CAPSIM_CHECK(nd.size() == s.nodes, "bounce_back: a body changed its node count after bind");
+    for (std::size_t i = 0; i < s.nodes; ++i) {
+      const double v[3] = {nd.vx[i], nd.vy[i], nd.vz[i]};
+      for (int k = 0; k < 3; ++k) {
+        double& vb = s.vbar[3 * i + std::size_t(k)];
+        const double vp = s.v_prev[3 * i + std::size_t(k)];
+        vb = (avg && !m.first) ? 0.5 * (v[k] + vp) : v[k];
+        s.v_prev[3 * i + std::size_t(k)] = v[k];
+      }
+    }
+    if (s.closed) {
+      for (std::size_t i = 0; i < s.nodes; ++i)
+        if (!(nd.z[i] >= -0.5 && nd.z[i] <= nz - 0.5)) {
+          const std::string where = fmt::format("{} node {} at z = {}", s.body->name(), i, nd.z[i]);
+          const std::string why =
+              fmt::format("a closed surface left the box z in [-1/2, {} - 1/2] (it touches or "
+                          "crosses a flat wall); move the body inward or enlarge nz",
+                          nz);
+          if (m.first)
+            throw ConfigError(s.body->name() + ".center", fmt::format("z = {}", nd.z[i]),
+                              fmt::format("nodes within [-0.5, {}]", nz - 0.5), "dx", why);
+          throw NumericalInstability(step.step, "geometry_update", "bounce_back", where, nd.z[i],
+                                     why);
+        }
+    }
+    const std::size_t nt = s.tv.size();
+    for (std::size_t t = 0; t < nt; ++t) {
+      Tri& tri = s.tv[t];
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t id = s.tris[3 * t + std::size_t(k)];
+        tri.id[k] = id;
+        tri.x[k] = nd.x[std::size_t(id)];
+        tri.y[k] = nd.y[std::size_t(id)];
+        tri.z[k] = nd.z[std::size_t(id)];
+      }
+    }
+  }
+
+  // 2. Solid cells of every body.
+  m.cur.clear();
+  for (std::size_t bi = 0; bi < m.bodies.size(); ++bi)
+    classify_body(m, m.bodies[bi], std::uint16_t(bi));
+
+  // 3. Transitions against the previous step's solid set.
+  const std::span<std::uint8_t> flags = fluid.cell_flags();
+  if (m.epoch >= std::numeric_limits<std::uint32_t>::max() / 2 - 2) {
+    std::fill(m.stamp.begin(), m.stamp.end(), 0u);
+    m.epoch = 0;
+  }
+  ++m.epoch;
+  const std::uint32_t E_solid = 2 * m.epoch, E_unc = 2 * m.epoch + 1;
+  m.covered.clear();
+  m.uncovered.clear();
+  std::size_t nu = 0;
+  for (const SolidRec& r : m.cur) {
+    std::uint32_t& st = m.stamp[std::size_t(r.cell)];
+    if (st == E_solid) continue; // claimed twice (overlapping bodies or periodic images)
+    st = E_solid;
+    if (flags[std::size_t(r.cell)] == cell_fluid) m.covered.push_back(r);
+    m.cur[nu++] = r;
+  }
+  m.cur.resize(nu);
+  for (const SolidRec& r : m.prev) {
+    std::uint32_t& st = m.stamp[std::size_t(r.cell)];
+    if (st == E_solid) continue;
+    st = E_unc;
+    flags[std::size_t(r.cell)] = cell_fluid;
+    m.uncovered.push_back(r);
+  }
+  auto tri_nodes = [&](const SolidRec& r, std::int32_t* id, double* lw) {
+    const BodyState& s = m.bodies[r.body];
+    for (int k = 0; k < 3; ++k)
+      id[k] = s.tris[3 * std::size_t(r.tri) + std::size_t(k)];
+    lw[1] = r.l1;
+    lw[2] = r.l2;
+    lw[0] = 1.0 - lw[1] - lw[2];
+  };
+  const FluidFields F = fluid.fields();
+  if (!m.first) {
+    for (const SolidRec& r : m.covered) {
+      const std::size_t c = std::size_t(r.cell);
+      const double rho = F.rho[c];
+      const double j[3] = {rho * F.ux[c], rho * F.uy[c], rho * F.uz[c]};
+      std::int32_t id[3];
+      double lw[3];
+      tri_nodes(r, id, lw);
+      BodyState& s = m.bodies[r.body];
+      for (int k = 0; k < 3; ++k)
+        for (int a = 0; a < 3; ++a)
+          s.imp[3 * std::size_t(id[k]) + std::size_t(a)] += lw[k] * j[a];
+      s.imp_pending = true;
+      stats_.mass_covered += rho;
+    }
+  }
+  for (const SolidRec& r : m.covered)
+    flags[std::size_t(r.cell)] = cell_solid;
+  stats_.covered += m.first ? 0 : std::int64_t(m.covered.size());
+
+  if (!m.uncovered.empty()) {
+    m.re_cell.clear();
+    m.re_rho.clear();
+    m.re_ux.clear();
+    m.re_uy.clear();
+    m.re_uz.clear();
+    // Ledger debt: what the fluid has lost so far; shared over the cells uncovered now.
+    const double debt = -(stats_.ledger());
+    const double share = p_.mass_correction ? debt / double(m.uncovered.size()) : 0.0;
+    for (const SolidRec& r : m.uncovered) {
+      const std::int64_t c = r.cell;
+      const int z = int(c / m.nxy), y = int((c % m.nxy) / m.ext.nx), x = int(c % m.ext.nx);
+      double sum = 0;
+      int n = 0;
+      for (int q = 1; q < 19; ++q) {
+        const int zz = z + m.c[q][2];
+        if (zz < 0 || zz >= nz) continue;
+        const std::int64_t nb = m.wrap_cell(x + m.c[q][0], y + m.c[q][1], zz);
+        if (flags[std::size_t(nb)] != cell_fluid || m.stamp[std::size_t(nb)] == E_unc) continue;
+        sum += F.rho[std::size_t(nb)];
+        ++n;
+      }
+      double rho = n > 0 ? sum / n : stats_.rho_ref;
+      const double lim = p_.mass_correction_limit * rho;
+      rho += std::clamp(share, -lim, lim);
+      std::int32_t id[3];
+      double lw[3];
+      tri_nodes(r, id, lw);
+      BodyState& s = m.bodies[r.body];
+      double u[3] = {0, 0, 0};
+      for (int k = 0; k < 3; ++k)
+        for (int a = 0; a < 3; ++a)
+          u[a] += lw[k] * s.vbar[3 * std::size_t(id[k]) + std::size_t(a)];
+      for (int k = 0; k < 3; ++k)
+        for (int a = 0; a < 3; ++a)
+          s.imp[3 * std::size_t(id[k]) + std::size_t(a)] -= lw[k] * rho * u[a];
+      s.imp_pending = true;
+      m.re_cell.push_back(c);
+      m.re_rho.push_back(rho);
+      m.re_ux.push_back(u[0]);
+      m.re_uy.push_back(u[1]);
+      m.re_uz.push_back(u[2]);
+      stats_.mass_uncovered += rho;
+    }
+    fluid.reinitialise(m.re_cell, m.re_rho, m.re_ux, m.re_uy, m.re_uz);
+    stats_.uncovered += std::int64_t(m.uncovered.size());
+  }
+  std::swap(m.prev, m.cur);
+  stats_.solid_cells = m.prev.size();
+
+  // 4. Links.
+  for (std::size_t l = 0; l < L.size(); ++l)
+    m.linkbits[std::size_t(L.cell[l])] = 0;
+  L.clear();
+  m.lbody.clear();
+  m.ln.clear();
+  m.lw.clear();
+  m.cand.clear();
+  const std::uint8_t* fl = flags.data();
+  for (std::size_t bi = 0; bi < m.bodies.size(); ++bi) {
+    BodyState& s = m.bodies[bi];
+    s.links = 0;
+    find_links(m, s, std::uint16_t(bi), L, fl, std::make_integer_sequence<int, 9>{});
+  }
+  m.pierced = 0;
+  m.pierced_cell = -1;
+  if (!m.cand.empty()) {
+    auto less = [](const auto& a, const auto& b) {
+      return std::tie(a.lo, a.hi, a.family, a.surface) < std::tie(b.lo, b.hi, b.family, b.surface);
+    };
+    std::sort(m.cand.begin(), m.cand.end(), less);
+    for (std::size_t i = 1; i < m.cand.size(); ++i) {
+      const auto &a = m.cand[i - 1], &b = m.cand[i];
+      if (a.lo == b.lo && a.hi == b.hi && a.family == b.family && a.surface != b.surface)
+        if (m.pierced++ == 0) m.pierced_cell = a.lo;
+    }
+  }
+  if (m.pierced > 0) {
+    const std::int64_t c = m.pierced_cell;
+    throw NumericalInstability(
+        step.step, "geometry_update", "bounce_back",
+        fmt::format("cell ({}, {}, {})", c % m.ext.nx, (c % m.nxy) / m.ext.nx, c / m.nxy),
+        double(m.pierced),
+        fmt::format("{} lattice links cross a body surface with fluid on both ends: the solid "
+                    "between two surfaces became thinner than a lattice link (a shell folded or "
+                    "was crushed). Stiffen the shell or lower the driving",
+                    m.pierced));
+  }
+  stats_.fallback_links = 0;
+  if (p_.verify_links) {
+    const std::size_t n0 = L.size();
+    for (std::size_t l = 0; l < n0; ++l) {
+      const std::int64_t c = L.cell[l];
+      std::uint32_t& bits = m.linkbits[std::size_t(c)];
+      if (bits & (1u << 31)) continue;
+      bits |= 1u << 31;
+      const int z = int(c / m.nxy), y = int((c % m.nxy) / m.ext.nx), x = int(c % m.ext.nx);
+      for (int q = 1; q < 19; ++q) {
+        const int zz = z + m.c[q][2];
+        if (zz < 0 || zz >= nz || (bits & (1u << q))) continue;
+        const std::int64_t nb = m.wrap_cell(x + m.c[q][0], y + m.c[q][1], zz);
+        if (fl[nb] == cell_fluid) continue;
+        // A missed link: the crossing of this cell's first link stands in for it.
+        bits |= 1u << q;
+        L.cell.push_back(c);
+        L.q.push_back(std::int8_t(q));
+        m.lbody.push_back(m.lbody[l]);
+        m.ln.insert(m.ln.end(), {m.ln[3 * l], m.ln[3 * l + 1], m.ln[3 * l + 2]});
+        m.lw.insert(m.lw.end(), {m.lw[3 * l], m.lw[3 * l + 1], m.lw[3 * l + 2]});
+        ++m.bodies[m.lbody[l]].links;
+        ++stats_.fallback_links;
+      }
+    }
+  }
+  const std::size_t n = L.cell.size();
+  m.nlinks = n;
+  L.ux.resize(n);
+  L.uy.resize(n);
+  L.uz.resize(n);
+  L.px.resize(n); // filled by the fluid's boundary phase
+  L.py.resize(n);
+  L.pz.resize(n);
+
+  // 5. Wall velocities at the crossings.
+  double umax2 = 0;
+  std::size_t worst = 0;
+  for (std::size_t l = 0; l < n; ++l) {
+    const BodyState& s = m.bodies[m.lbody[l]];
+    const std::int32_t* id = &m.ln[3 * l];
+    const double* lw = &m.lw[3 * l];
+    double u[3] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k) {
+      const double* v = &s.vbar[3 * std::size_t(id[k])];
+      u[0] += lw[k] * v[0];
+      u[1] += lw[k] * v[1];
+      u[2] += lw[k] * v[2];
+    }
+    L.ux[l] = u[0];
+    L.uy[l] = u[1];
+    L.uz[l] = u[2];
+    const double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+    if (u2 > umax2) {
+      umax2 = u2;
+      worst = l;
+    }
+  }
+  m.max_wall_speed = std::sqrt(umax2);
+  const double ma = m.max_wall_speed / std::sqrt(kCs2);
+  if (ma > p_.max_wall_mach) {
+    const std::int64_t c = L.cell[worst];
+    throw NumericalInstability(
+        step.step, "geometry_update", "bounce_back",
+        fmt::format("{} link at cell ({}, {}, {})", m.bodies[m.lbody[worst]].body->name(),
+                    c % m.ext.nx, (c % m.nxy) / m.ext.nx, c / m.nxy),
+        ma,
+        fmt::format("wall Mach number |u_w|/c_s = {:.3g} exceeds max_wall_mach = {}: the "
+                    "bounce-back populations go negative and BGK is unstable; lower the body "
+                    "velocity (rescale time) or raise coupling.max_wall_mach knowingly",
+                    ma, p_.max_wall_mach));
+  }
+  stats_.links = n;
+
+  if (m.first) {
+    double mass, px, py, pz;
+    fluid.totals(mass, px, py, pz);
+    stats_.mass_initial = mass;
+    const double nfluid = double(m.ncell) - double(stats_.solid_cells);
+    stats_.rho_ref = nfluid > 0 ? mass / nfluid : 1.0;
+    m.first = false;
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+void BounceBack::hydrodynamic_forces(const StepInfo& step, const BoundaryLinks& L) {
+  auto& m = *impl_;
+  const std::size_t n = L.size();
+  if (n != m.nlinks || L.px.size() != n)
+    throw Error(fmt::format("bounce_back: the links list has {} entries but the last geometry "
+                            "update made {} (step {}); the links must not be edited between "
+                            "phases",
+                            n, m.nlinks, step.step));
+  for (BodyState& s : m.bodies)
+    std::fill(s.f_cur.begin(), s.f_cur.end(), 0.0);
+  const double dt = step.dt > 0 ? step.dt : 1.0;
+  double wall_mass = 0;
+  for (std::size_t l = 0; l < n; ++l) {
+    BodyState& s = m.bodies[m.lbody[l]];
+    // The rest state's share 2 w_q rho_ref c_q (the ambient pressure rho_ref c_s^2) is left
+    // out: it sums to zero over a closed surface, but spread per node it would squeeze a shell
+    // between its outer and inner surfaces with a stress of 1/3 in lattice units.
+    const int q = L.q[l];
+    const double pr = 2.0 * m.w[q] * stats_.rho_ref;
+    const double p[3] = {(L.px[l] - pr * m.c[q][0]) / dt, (L.py[l] - pr * m.c[q][1]) / dt,
+                         (L.pz[l] - pr * m.c[q][2]) / dt};
+    const std::int32_t* id = &m.ln[3 * l];
+    const double* lw = &m.lw[3 * l];
+    for (int k = 0; k < 3; ++k) {
+      double* f = &s.f_cur[3 * std::size_t(id[k])];
+      f[0] += lw[k] * p[0];
+      f[1] += lw[k] * p[1];
+      f[2] += lw[k] * p[2];
+    }
+    const double cu = m.c[q][0] * L.ux[l] + m.c[q][1] * L.uy[l] + m.c[q][2] * L.uz[l];
+    wall_mass -= 2.0 * m.w[q] * cu / kCs2;
+  }
+  stats_.mass_wall += wall_mass * stats_.rho_ref;
+  const bool avg = p_.average_two_steps;
+  for (BodyState& s : m.bodies) {
+    NodeSet& nd = s.body->nodes();
+    std::array<double, 3> tot{};
+    if (s.imp_pending) // covered/uncovered impulses join this step's raw force (and its average)
+      for (std::size_t j = 0; j < 3 * s.nodes; ++j)
+        s.f_cur[j] += s.imp[j] / dt;
+    for (std::size_t i = 0; i < s.nodes; ++i) {
+      double f[3];
+      for (int a = 0; a < 3; ++a) {
+        const std::size_t j = 3 * i + std::size_t(a);
+        f[a] = avg ? 0.5 * (s.f_cur[j] + s.f_prev[j]) : s.f_cur[j];
+        tot[std::size_t(a)] += f[a];
+      }
+      nd.fx[i] += f[0];
+      nd.fy[i] += f[1];
+      nd.fz[i] += f[2];
+    }
+    if (s.imp_pending) {
+      std::fill(s.imp.begin(), s.imp.end(), 0.0);
+      s.imp_pending = false;
+    }
+    s.force = tot;
+    if (avg) std::swap(s.f_cur, s.f_prev);
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+std::array<double, 3> BounceBack::body_force(std::size_t b) const {
+  return impl_->bodies.at(b).force;
+}
+std::size_t BounceBack::body_links(std::size_t b) const {
+  return impl_->bodies.at(b).links;
+}
+
+std::array<double, 3> BounceBack::momentum_in_transit() const {
+  std::array<double, 3> p{};
+  for (const BodyState& s : impl_->bodies) {
+    for (std::size_t i = 0; i < s.nodes; ++i)
+      for (std::size_t a = 0; a < 3; ++a) {
+        if (p_.average_two_steps) p[a] += 0.5 * s.f_prev[3 * i + a];
+        if (s.imp_pending) p[a] += s.imp[3 * i + a];
+      }
+  }
+  return p;
+}
+
+double BounceBack::mass_drift() const {
+  if (!impl_->fluid || stats_.mass_initial == 0) return 0.0;
+  double mass, px, py, pz;
+  impl_->fluid->totals(mass, px, py, pz);
+  return (mass - stats_.mass_initial) / stats_.mass_initial;
+}
+
+void BounceBack::observe(Observables& out) const {
+  for (const BodyState& s : impl_->bodies) {
+    const std::string& b = s.body->name();
+    out.add(b + ".fx", "m*dx/dt^2", s.force[0]);
+    out.add(b + ".fy", "m*dx/dt^2", s.force[1]);
+    out.add(b + ".fz", "m*dx/dt^2", s.force[2]);
+    out.add(b + ".links", "1", double(s.links));
+  }
+  out.add("links", "1", double(stats_.links));
+  out.add("solid_cells", "1", double(stats_.solid_cells));
+  out.add("covered", "1", double(stats_.covered));
+  out.add("uncovered", "1", double(stats_.uncovered));
+  out.add("mass_drift", "1", mass_drift());
+  out.add("mass_ledger", "m", stats_.ledger());
+  out.add("wall_mach", "1", impl_->max_wall_speed / std::sqrt(kCs2));
+}
+
+void BounceBack::report(GroupReport& g, const Units&) const {
+  const auto& m = *impl_;
+  std::size_t nodes = 0;
+  for (const BodyState& s : m.bodies)
+    nodes += s.nodes;
+  g.ok("coupling_links", double(stats_.links),
+       fmt::format("bounce-back links over {} body nodes ({} solid cells)", nodes,
+                   stats_.solid_cells));
+  const double ma = m.max_wall_speed / std::sqrt(kCs2);
+  if (ma > 0.1)
+    g.warn("Ma_wall", ma, "largest wall Mach number |u_w|/c_s on a link",
+           "Ma_wall > 0.1: compressibility errors at the surfaces; slow the bodies down");
+  else
+    g.ok("Ma_wall", ma, "largest wall Mach number |u_w|/c_s on a link");
+}
+
+std::size_t BounceBack::memory_bytes() const {
+  const auto& m = *impl_;
+  std::size_t b = (m.stamp.capacity() + m.linkbits.capacity()) * sizeof(std::uint32_t);
+  for (const auto* v : {&m.cur, &m.prev, &m.covered, &m.uncovered})
+    b += v->capacity() * sizeof(SolidRec);
+  b += m.lbody.capacity() * 2 + m.ln.capacity() * 4 + m.lw.capacity() * 8;
+  b += (m.re_rho.capacity() * 4 + m.re_cell.capacity()) * 8;
+  for (const BodyState& s : m.bodies) {
+    b += s.tris.capacity() * 4 + s.tv.capacity() * sizeof(Tri);
+    b += (s.f_prev.capacity() + s.f_cur.capacity() + s.v_prev.capacity() + s.vbar.capacity() +
+          s.imp.capacity()) *
+         8;
+    b += (s.zc.capacity() + s.zs.capacity()) * sizeof(ZCross) + s.col_start.capacity() * 4;
+  }
+  return b;
+}
+
+// ------------------------------------------------------------------------------------------
+} // namespace capsim::coupling
+
+namespace capsim::modules {
+void register_coupling_bounce_back(Registry& registry) {
+  ModuleInfo<Coupling> info;
+  info.name = "bounce_back";
+  info.summary = "Moving linked bounce-back on triangulated body surfaces (Ladd 1994)";
+  info.schema = coupling::bounce_back_schema();
+  info.create = [](const ParamSet& p, const BuildContext& ctx) -> std::unique_ptr<Coupling> {
+    return std::make_unique<coupling::BounceBack>(coupling::BounceBackParams::from(
+        p, ctx.key_path.empty() ? std::string("coupling") : ctx.key_path));
+  };
+  // The box-sized arrays (8 bytes per cell) and the per-node buffers depend on the fluid and
+  // the bodies, which the coupling's parameters do not name; they are counted in memory_bytes().
+  info.memory_estimate = [](const ParamSet&) { return std::size_t(0); };
+  info.doc =
+      "Links = lattice segments x -> x + c_q from a fluid to a solid cell that cross a body "
+      "surface (triangles; quads split); crossing X = sum lambda_i r_i. Wall velocity "
+      "u_w = sum lambda_i v_i; node force F_i = sum_links lambda_i p_link/dt (equal and "
+      "opposite). Solid cells by watertight column rasterisation of the surfaces; covered cells "
+      "give their momentum to the body, uncovered cells start at equilibrium (rho = mean of fluid "
+      "neighbours + ledger correction, u = u_w). average_two_steps averages forces and wall "
+      "velocities over two steps (paper). Ladd, JFM 271, 285 (1994); Alexeev, Verberg & Balazs, "
+      "Macromolecules 38, 10244 (2005). See docs/modules/coupling_bounce_back.md.";
+  registry.add_coupling(std::move(info));
+  registry.add_benchmark({"coupling",
+                          "coupling phases vs fluid phases, paper scene geometry (capsule R=12.5 "
+                          "above a substrate, 70x40x46)",
+                          &coupling::run_benchmark});
+}
+} // namespace capsim::modules

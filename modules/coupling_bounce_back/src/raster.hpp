@@ -1,0 +1,215 @@
+// raster.hpp -- internal: watertight rasterisation of triangles onto the lattice line families
+// of D3Q19.
+//
+// A line family is the set of lattice lines parallel to one lattice vector d (3 axes and 6 face
+// diagonals: the 18 moving D3Q19 directions are the 9 families, both ways). A family is
+// described by integer vectors (a, b, e) and (alpha, beta) with
+//     u = a.p, v = b.p, s = e.p      and      p = U alpha + V beta + S d,
+// so the lattice lines are the integer pairs (U, V) and the lattice points on a line are the
+// integer S. A triangle projected to (u, v) is pierced by the lines inside its projection.
+//
+// Why watertight: a point of a closed surface mesh must be crossed exactly once by a line that
+// passes through a shared edge or vertex, or the inside/outside classification breaks (the
+// undeformed substrate puts nodes exactly on lattice lines). Each edge function is computed
+// from the edge's two nodes in a canonical order (lower node index first) and negated for the
+// triangle that runs the edge the other way, so the two triangles sharing an edge see the exact
+// negatives of each other; exact zeros are resolved by a symbolic perturbation (Edelsbrunner &
+// Muecke's simulation of simplicity) of every lattice point by the same delta = (eps, eps^2,
+// eps^3), whose sign is again antisymmetric in the edge direction. Hence every line passes
+// through exactly one of the triangles around an edge or vertex it hits, and since all 9
+// families see the same perturbed points, they agree with each other and with the column
+// classification. A cell centre exactly on a triangle counts as lying on the side of its plane
+// that delta points to (tie_side), in every family alike.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace capsim::coupling::detail {
+
+struct Family {
+  int a[3], b[3], e[3], alpha[3], beta[3], d[3];
+};
+
+// {a, b, e, alpha, beta, d}; (a x b).d > 0 for every family, so a triangle whose projection is
+// counter-clockwise has its normal along +d (static_assert below).
+inline constexpr Family kFamilies[9] = {
+    // d = (1,0,0): u = y, v = z, s = x
+    {{0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 0}},
+    // d = (0,1,0): u = z, v = x, s = y
+    {{0, 0, 1}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {0, 1, 0}},
+    // d = (0,0,1): u = x, v = y, s = z   (the classification columns)
+    {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
+    // d = (1,1,0): u = z, v = x - y, s = y  -> p = (V + S, S, U)
+    {{0, 0, 1}, {1, -1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {1, 1, 0}},
+    // d = (1,-1,0): u = z, v = -x - y, s = x -> p = (S, -V - S, U)
+    {{0, 0, 1}, {-1, -1, 0}, {1, 0, 0}, {0, 0, 1}, {0, -1, 0}, {1, -1, 0}},
+    // d = (1,0,1): u = y, v = z - x, s = z -> p = (S - V, U, S)
+    {{0, 1, 0}, {-1, 0, 1}, {0, 0, 1}, {0, 1, 0}, {-1, 0, 0}, {1, 0, 1}},
+    // d = (1,0,-1): u = y, v = x + z, s = x -> p = (S, U, V - S)
+    {{0, 1, 0}, {1, 0, 1}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, -1}},
+    // d = (0,1,1): u = x, v = y - z, s = z -> p = (U, V + S, S)
+    {{1, 0, 0}, {0, 1, -1}, {0, 0, 1}, {1, 0, 0}, {0, 1, 0}, {0, 1, 1}},
+    // d = (0,1,-1): u = x, v = -y - z, s = y -> p = (U, S, -V - S)
+    {{1, 0, 0}, {0, -1, -1}, {0, 1, 0}, {1, 0, 0}, {0, 0, -1}, {0, 1, -1}},
+};
+
+constexpr int cross_dot(const Family& f) {
+  const int cx = f.a[1] * f.b[2] - f.a[2] * f.b[1];
+  const int cy = f.a[2] * f.b[0] - f.a[0] * f.b[2];
+  const int cz = f.a[0] * f.b[1] - f.a[1] * f.b[0];
+  return cx * f.d[0] + cy * f.d[1] + cz * f.d[2];
+}
+constexpr bool families_consistent() {
+  for (const Family& f : kFamilies) {
+    if (cross_dot(f) <= 0) return false;
+    auto dot = [](const int* x, const int* y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
+    if (dot(f.e, f.d) != 1 || dot(f.e, f.alpha) != 0 || dot(f.e, f.beta) != 0) return false;
+    if (dot(f.a, f.alpha) != 1 || dot(f.a, f.beta) != 0 || dot(f.a, f.d) != 0) return false;
+    if (dot(f.b, f.alpha) != 0 || dot(f.b, f.beta) != 1 || dot(f.b, f.d) != 0) return false;
+  }
+  return true;
+}
+static_assert(families_consistent(), "line families must be dual bases of the lattice");
+
+/// a.p with the integer components folded at compile time (0 * x is not foldable under IEEE).
+template <int A0, int A1, int A2>
+[[gnu::always_inline]] inline double dot3(double x, double y, double z) {
+  double r = 0.0;
+  if constexpr (A0 == 1)
+    r = x;
+  else if constexpr (A0 == -1)
+    r = -x;
+  if constexpr (A1 == 1)
+    r = (A0 == 0) ? y : r + y;
+  else if constexpr (A1 == -1)
+    r = (A0 == 0) ? -y : r - y;
+  if constexpr (A2 == 1)
+    r = (A0 == 0 && A1 == 0) ? z : r + z;
+  else if constexpr (A2 == -1)
+    r = (A0 == 0 && A1 == 0) ? -z : r - z;
+  return r;
+}
+
+/// One triangle: node indices (for the canonical edge order) and positions.
+struct Tri {
+  std::int32_t id[3];
+  double x[3], y[3], z[3];
+};
+
+/// Side of the plane of t on which a point lying exactly on it ends up after the perturbation
+/// delta = (eps, eps^2, eps^3): sign(N . delta), N = (r1 - r0) x (r2 - r0). +1: the normal
+/// (fluid) side.
+inline int tie_side(const Tri& t) {
+  const double ax = t.x[1] - t.x[0], ay = t.y[1] - t.y[0], az = t.z[1] - t.z[0];
+  const double bx = t.x[2] - t.x[0], by = t.y[2] - t.y[0], bz = t.z[2] - t.z[0];
+  const double n[3] = {ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx};
+  for (double c : n)
+    if (c != 0.0) return c > 0 ? 1 : -1;
+  return 1;
+}
+
+/// Lowest lattice point at or beyond the crossing s on the larger-s side: points with S > s are
+/// there, and S == s is there when the perturbed point lies on that side of the plane.
+inline int first_above(double s, int side, const Tri& t) {
+  const double c = std::ceil(s);
+  if (c != s) return int(c);
+  // tie: the point is on the normal side iff tie_side > 0; the normal points to larger s iff
+  // side > 0.
+  return (tie_side(t) > 0) == (side > 0) ? int(c) : int(c) + 1;
+}
+
+/// A line of family F piercing a triangle: the line (U, V), the crossing parameter s, the
+/// barycentric weights of the crossing point and the side the normal points to along d
+/// (+1: the fluid side is at larger s).
+struct Hit {
+  int U, V;
+  double s;
+  double l0, l1, l2;
+  int side;
+};
+
+namespace raster_impl {
+struct Edge {
+  double ua, va, du, dv;
+  bool neg;
+};
+inline Edge make_edge(const double* u, const double* v, const std::int32_t* id, int i, int j) {
+  const bool neg = id[j] < id[i];
+  const int A = neg ? j : i, B = neg ? i : j;
+  return {u[A], v[A], u[B] - u[A], v[B] - v[A], neg};
+}
+// Edge function value and its sign. An exact zero (the line passes through the edge) is
+// resolved by the symbolic perturbation of every lattice point by delta = (eps, eps^2, eps^3):
+// the line moves by (a.delta, b.delta) and E by du b.delta - dv a.delta, whose sign is that
+// of the first non-zero coefficient of eps, eps^2, eps^3 (never all zero for a proper edge).
+template <int A0, int A1, int A2, int B0, int B1, int B2>
+inline double edge_value(const Edge& e, double U, double V, int& sign) {
+  double E = e.du * (V - e.va) - e.dv * (U - e.ua);
+  int sg;
+  if (E > 0)
+    sg = 1;
+  else if (E < 0)
+    sg = -1;
+  else {
+    double p = e.du * B0 - e.dv * A0;
+    if (p == 0.0) p = e.du * B1 - e.dv * A1;
+    if (p == 0.0) p = e.du * B2 - e.dv * A2;
+    sg = p > 0 ? 1 : (p < 0 ? -1 : 0);
+  }
+  if (e.neg) {
+    E = -E;
+    sg = -sg;
+  }
+  sign = sg;
+  return E;
+}
+} // namespace raster_impl
+
+/// Calls hit(Hit) for every lattice line of family F that pierces triangle t.
+template <int F, class HitFn>
+inline void rasterise(const Tri& t, HitFn&& hit) {
+  constexpr Family f = kFamilies[F];
+  double u[3], v[3], s[3];
+  for (int i = 0; i < 3; ++i) {
+    u[i] = dot3<f.a[0], f.a[1], f.a[2]>(t.x[i], t.y[i], t.z[i]);
+    v[i] = dot3<f.b[0], f.b[1], f.b[2]>(t.x[i], t.y[i], t.z[i]);
+    s[i] = dot3<f.e[0], f.e[1], f.e[2]>(t.x[i], t.y[i], t.z[i]);
+  }
+  const double umin = std::min({u[0], u[1], u[2]});
+  const double umax = std::max({u[0], u[1], u[2]});
+  const double vmin = std::min({v[0], v[1], v[2]});
+  const double vmax = std::max({v[0], v[1], v[2]});
+  const int U0 = int(std::ceil(umin)), U1 = int(std::floor(umax));
+  const int V0 = int(std::ceil(vmin)), V1 = int(std::floor(vmax));
+  if (U0 > U1 || V0 > V1) return;
+  using raster_impl::Edge;
+  // Edge k is opposite vertex k: (1,2), (2,0), (0,1).
+  const Edge e0 = raster_impl::make_edge(u, v, t.id, 1, 2);
+  const Edge e1 = raster_impl::make_edge(u, v, t.id, 2, 0);
+  const Edge e2 = raster_impl::make_edge(u, v, t.id, 0, 1);
+  for (int V = V0; V <= V1; ++V)
+    for (int U = U0; U <= U1; ++U) {
+      int g0, g1, g2;
+      constexpr auto ev = raster_impl::edge_value<f.a[0], f.a[1], f.a[2], f.b[0], f.b[1], f.b[2]>;
+      const double E0 = ev(e0, U, V, g0);
+      const double E1 = ev(e1, U, V, g1);
+      const double E2 = ev(e2, U, V, g2);
+      if (g0 == 0 || g0 != g1 || g0 != g2) continue;
+      const double sum = E0 + E1 + E2;
+      if (sum == 0.0) continue; // zero projected area: no line passes through
+      const double l1 = E1 / sum, l2 = E2 / sum;
+      Hit h;
+      h.U = U;
+      h.V = V;
+      h.l1 = l1;
+      h.l2 = l2;
+      h.l0 = 1.0 - l1 - l2;
+      h.s = s[0] + l1 * (s[1] - s[0]) + l2 * (s[2] - s[0]);
+      h.side = g0; // (a x b).d > 0 for every family: projected orientation = side along d
+      hit(h);
+    }
+}
+
+} // namespace capsim::coupling::detail

@@ -1,0 +1,273 @@
+// coupling_test_bodies.hpp -- test doubles for the bounce_back coupling (tests and tools only):
+//   GeomFluid   a Fluid that only has flags and D3Q19 directions (geometry tests, no LBM);
+//   RigidSphere a triangulated sphere (icosphere), optionally with an inner layer (a shell of
+//               given thickness enclosing fluid), that is pinned, moves with a prescribed
+//               velocity, or moves freely as a rigid body under the hydrodynamic force/torque;
+//   Plate       a flat quad surface (normal up) spanning the periodic box, at rest or sliding.
+#pragma once
+
+#include <capsim/core/error.hpp>
+#include <capsim/interfaces/elastic_body.hpp>
+#include <capsim/interfaces/fluid.hpp>
+
+#include <array>
+#include <cmath>
+#include <map>
+#include <utility>
+#include <vector>
+
+namespace capsim::cbtest {
+
+inline constexpr int kC[19][3] = {{0, 0, 0},   {1, 0, 0},  {0, 1, 0},   {0, 0, 1},   {1, 1, 0},
+                                  {1, -1, 0},  {1, 0, 1},  {1, 0, -1},  {0, 1, 1},   {0, 1, -1},
+                                  {-1, 0, 0},  {0, -1, 0}, {0, 0, -1},  {-1, -1, 0}, {-1, 1, 0},
+                                  {-1, 0, -1}, {-1, 0, 1}, {0, -1, -1}, {0, -1, 1}};
+
+/// Geometry-only fluid: flags, directions, weights; every cell at rho = 1, u = 0.
+class GeomFluid final : public Fluid {
+public:
+  GeomFluid(int nx, int ny, int nz) : e_{nx, ny, nz} {
+    flags_.assign(e_.cells(), cell_fluid);
+    rho_.assign(e_.cells(), 1.0);
+    u_.assign(e_.cells(), 0.0);
+  }
+  std::string_view model() const override { return "geom"; }
+  GridExtent extent() const override { return e_; }
+  int directions() const override { return 19; }
+  std::span<const int> direction(int q) const override { return {kC[q], 3}; }
+  double weight(int q) const override {
+    return q == 0 ? 1.0 / 3 : (q <= 3 || (q >= 10 && q <= 12) ? 1.0 / 18 : 1.0 / 36);
+  }
+  void apply_boundaries(const StepInfo&, BoundaryLinks*) override {}
+  void collide_stream(const StepInfo&) override {}
+  FluidFields fields() const override { return {rho_, u_, u_, u_, flags_}; }
+  std::span<std::uint8_t> cell_flags() override { return flags_; }
+  void reinitialise(std::span<const std::int64_t> cells, std::span<const double>,
+                    std::span<const double>, std::span<const double>,
+                    std::span<const double>) override {
+    reinitialised += cells.size();
+  }
+  std::int64_t find_non_finite() const override { return -1; }
+  void totals(double& m, double& px, double& py, double& pz) const override {
+    m = 0;
+    for (std::size_t i = 0; i < flags_.size(); ++i)
+      if (flags_[i] == cell_fluid) m += 1.0;
+    px = py = pz = 0;
+  }
+  void report(GroupReport&, const Units&) const override {}
+  void observe(Observables&) const override {}
+  std::size_t memory_bytes() const override { return 0; }
+  std::size_t reinitialised = 0;
+
+private:
+  GridExtent e_;
+  std::vector<std::uint8_t> flags_;
+  std::vector<double> rho_, u_;
+};
+
+/// Unit icosphere subdivided `level` times, faces counter-clockwise seen from outside.
+inline void icosphere(int level, std::vector<std::array<double, 3>>& v,
+                      std::vector<std::array<std::int32_t, 3>>& f) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+       {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
+  f = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+       {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+       {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+  auto norm = [](std::array<double, 3>& a) {
+    const double n = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    for (double& c : a)
+      c /= n;
+  };
+  for (auto& a : v)
+    norm(a);
+  for (int l = 0; l < level; ++l) {
+    std::map<std::pair<int, int>, int> mid;
+    auto m = [&](int a, int b) {
+      auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      std::array<double, 3> p{};
+      for (int c = 0; c < 3; ++c)
+        p[c] = v[a][c] + v[b][c];
+      norm(p);
+      v.push_back(p);
+      return mid[key] = int(v.size()) - 1;
+    };
+    std::vector<std::array<std::int32_t, 3>> g;
+    for (auto& x : f) {
+      const int ab = m(x[0], x[1]), bc = m(x[1], x[2]), ca = m(x[2], x[0]);
+      g.push_back({x[0], ab, ca});
+      g.push_back({x[1], bc, ab});
+      g.push_back({x[2], ca, bc});
+      g.push_back({ab, bc, ca});
+    }
+    f = std::move(g);
+  }
+  for (auto& x : f) { // orient outward
+    const auto &a = v[x[0]], &b = v[x[1]], &c = v[x[2]];
+    const double u0 = b[0] - a[0], u1 = b[1] - a[1], u2 = b[2] - a[2];
+    const double w0 = c[0] - a[0], w1 = c[1] - a[1], w2 = c[2] - a[2];
+    const double n0 = u1 * w2 - u2 * w1, n1 = u2 * w0 - u0 * w2, n2 = u0 * w1 - u1 * w0;
+    if (n0 * a[0] + n1 * a[1] + n2 * a[2] < 0) std::swap(x[1], x[2]);
+  }
+}
+
+/// Rigid triangulated sphere. mode: pinned (never moves), prescribed (moves with V, Omega),
+/// free (rigid-body dynamics under the external forces, mass M, inertia I).
+class RigidSphere final : public ElasticBody {
+public:
+  enum class Mode { pinned, prescribed, free };
+  RigidSphere(std::string name, std::array<double, 3> centre, double radius, int level,
+              double inner_radius = 0.0)
+      : ElasticBody(std::move(name)), c_(centre) {
+    std::vector<std::array<double, 3>> v;
+    std::vector<std::array<std::int32_t, 3>> f;
+    icosphere(level, v, f);
+    const std::size_t nv = v.size();
+    const int layers = inner_radius > 0 ? 2 : 1;
+    nodes_.resize(nv * std::size_t(layers));
+    r0_.resize(nodes_.size());
+    for (int l = 0; l < layers; ++l)
+      for (std::size_t i = 0; i < nv; ++i) {
+        const double r = l == 0 ? radius : inner_radius;
+        r0_[l * nv + i] = {r * v[i][0], r * v[i][1], r * v[i][2]};
+      }
+    Surface outer{"outer", 3, {}};
+    for (auto& x : f)
+      outer.faces.insert(outer.faces.end(), {x[0], x[1], x[2]});
+    surfaces_.push_back(outer);
+    if (layers == 2) {
+      Surface inner{"inner", 3, {}};
+      const auto o = std::int32_t(nv);
+      for (auto& x : f)
+        inner.faces.insert(inner.faces.end(), {x[0] + o, x[2] + o, x[1] + o});
+      surfaces_.push_back(inner);
+    }
+    for (std::size_t i = 0; i < nv; ++i)
+      adhesive_.push_back(std::int32_t(i));
+    place();
+  }
+  std::string_view model() const override { return "rigid_sphere"; }
+  std::span<const Surface> surfaces() const override { return surfaces_; }
+  std::span<const std::int32_t> adhesive_nodes() const override { return adhesive_; }
+  double node_mass() const override { return mass_ / double(nodes_.size()); }
+  void check_stability(double) const override {}
+  void advance(const StepInfo& s) override {
+    if (mode == Mode::pinned) return;
+    if (mode == Mode::free) {
+      std::array<double, 3> F{}, T{};
+      for (std::size_t i = 0; i < nodes_.size(); ++i) {
+        const double f[3] = {nodes_.fx[i], nodes_.fy[i], nodes_.fz[i]};
+        const double r[3] = {nodes_.x[i] - c_[0], nodes_.y[i] - c_[1], nodes_.z[i] - c_[2]};
+        for (int a = 0; a < 3; ++a)
+          F[a] += f[a];
+        T[0] += r[1] * f[2] - r[2] * f[1];
+        T[1] += r[2] * f[0] - r[0] * f[2];
+        T[2] += r[0] * f[1] - r[1] * f[0];
+      }
+      for (int a = 0; a < 3; ++a) {
+        V[a] += s.dt * (F[a] + external[a]) / mass_;
+        Omega[a] += s.dt * T[a] / inertia_;
+      }
+    }
+    for (int a = 0; a < 3; ++a)
+      c_[a] += s.dt * V[a];
+    // rotate by Omega dt (Rodrigues)
+    const double w = std::sqrt(Omega[0] * Omega[0] + Omega[1] * Omega[1] + Omega[2] * Omega[2]);
+    if (w > 0) {
+      const double th = w * s.dt, k[3] = {Omega[0] / w, Omega[1] / w, Omega[2] / w};
+      const double ct = std::cos(th), st = std::sin(th);
+      double Rk[3][3];
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+          const double K = (i == j ? 0.0 : (((i + 1) % 3 == j) ? -k[3 - i - j] : k[3 - i - j]));
+          Rk[i][j] = (i == j ? ct : 0.0) + st * K + (1 - ct) * k[i] * k[j];
+        }
+      for (auto& r : r0_) {
+        const std::array<double, 3> p = r;
+        for (int i = 0; i < 3; ++i)
+          r[i] = Rk[i][0] * p[0] + Rk[i][1] * p[1] + Rk[i][2] * p[2];
+      }
+      angle += th;
+    }
+    place();
+  }
+  double elastic_energy() const override { return 0; }
+  void report(GroupReport&, const Units&) const override {}
+  void observe(Observables& out) const override { out.add("x", "dx", c_[0]); }
+  std::size_t memory_bytes() const override { return nodes_.memory_bytes(); }
+
+  void set_mass(double m, double inertia) {
+    mass_ = m;
+    inertia_ = inertia;
+  }
+  const std::array<double, 3>& centre() const { return c_; }
+  void place() {
+    for (std::size_t i = 0; i < nodes_.size(); ++i) {
+      const auto& r = r0_[i];
+      nodes_.x[i] = c_[0] + r[0];
+      nodes_.y[i] = c_[1] + r[1];
+      nodes_.z[i] = c_[2] + r[2];
+      nodes_.vx[i] = V[0] + Omega[1] * r[2] - Omega[2] * r[1];
+      nodes_.vy[i] = V[1] + Omega[2] * r[0] - Omega[0] * r[2];
+      nodes_.vz[i] = V[2] + Omega[0] * r[1] - Omega[1] * r[0];
+    }
+  }
+  Mode mode = Mode::pinned;
+  std::array<double, 3> V{}, Omega{}, external{};
+  double angle = 0;
+
+private:
+  std::array<double, 3> c_;
+  std::vector<std::array<double, 3>> r0_;
+  std::vector<Surface> surfaces_;
+  std::vector<std::int32_t> adhesive_;
+  double mass_ = 1, inertia_ = 1;
+};
+
+/// Flat quad surface z = height over x in [x0, x0 + nx], y in [y0, y0 + ny] (node spacing 1),
+/// normal up; nodes move with velocity (vx, 0, 0) but stay in place (an infinite sliding plate).
+class Plate final : public ElasticBody {
+public:
+  Plate(std::string name, int nx, int ny, double height, double x0 = -1.0, double y0 = -1.0)
+      : ElasticBody(std::move(name)), mx_(nx + 1), my_(ny + 1) {
+    nodes_.resize(std::size_t(mx_) * std::size_t(my_));
+    for (int j = 0; j < my_; ++j)
+      for (int i = 0; i < mx_; ++i) {
+        const std::size_t n = std::size_t(i + mx_ * j);
+        nodes_.x[n] = x0 + i;
+        nodes_.y[n] = y0 + j;
+        nodes_.z[n] = height;
+        nodes_.fixed[n] = 1;
+      }
+    Surface top{"top", 4, {}};
+    for (int j = 0; j + 1 < my_; ++j)
+      for (int i = 0; i + 1 < mx_; ++i) {
+        const std::int32_t a = i + mx_ * j;
+        top.faces.insert(top.faces.end(), {a, a + 1, a + 1 + mx_, a + mx_}); // counter-clockwise
+      }
+    surfaces_.push_back(top);
+  }
+  std::string_view model() const override { return "plate"; }
+  std::span<const Surface> surfaces() const override { return surfaces_; }
+  std::span<const std::int32_t> adhesive_nodes() const override { return {}; }
+  double node_mass() const override { return 1; }
+  void check_stability(double) const override {}
+  void advance(const StepInfo&) override {}
+  double elastic_energy() const override { return 0; }
+  void report(GroupReport&, const Units&) const override {}
+  void observe(Observables&) const override {}
+  std::size_t memory_bytes() const override { return nodes_.memory_bytes(); }
+  void set_velocity(double vx) {
+    for (auto& v : nodes_.vx)
+      v = vx;
+  }
+  void set_height(std::size_t n, double z) { nodes_.z[n] = z; }
+
+private:
+  int mx_, my_;
+  std::vector<Surface> surfaces_;
+};
+
+} // namespace capsim::cbtest

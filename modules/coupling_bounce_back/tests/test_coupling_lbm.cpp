@@ -1,0 +1,174 @@
+// Validation of the bounce_back coupling with the lbm_d3q19 fluid (default suite: small sizes;
+// the bigger resolutions are in test_coupling_long.cpp and tools/validation_main.cpp).
+// Sources: validation.md sec. 2 -- Hasimoto (1959), Sangani & Acrivos (1982), Zick & Homsy
+// (1982) for the sphere array; Ladd (1994) for bounce-back; torque-free sphere in shear rotates
+// at gamma/2 (Jeffery 1922).
+#include "coupling_cases.hpp"
+
+#include <capsim/core/error.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <iostream>
+
+using namespace capsim;
+using namespace capsim::cbtest;
+
+TEST_CASE("momentum of fluid plus a free sphere is conserved in a periodic box") {
+  LbmD3Q19Params fp;
+  fp.nx = 20;
+  fp.ny = 18;
+  fp.nz = 16;
+  fp.bottom_wall = fp.top_wall = false;
+  for (bool avg : {true, false}) {
+    Sim s(fp, coupling::BounceBackParams{.average_two_steps = avg});
+    auto* sph = s.add(
+        std::make_unique<RigidSphere>("sphere", std::array<double, 3>{9.3, 8.7, 7.6}, 4.2, 3));
+    const double vol = 4.0 / 3.0 * std::numbers::pi * 4.2 * 4.2 * 4.2;
+    sph->set_mass(vol, 0.4 * vol * 4.2 * 4.2);
+    sph->mode = RigidSphere::Mode::free;
+    sph->V = {0.02, -0.01, 0.005};
+    sph->Omega = {0.0, 0.0, 0.002};
+    sph->place();
+    s.start();
+    auto total = [&] {
+      double m, px, py, pz;
+      s.fluid->totals(m, px, py, pz);
+      const auto t = s.cpl->momentum_in_transit();
+      return std::array<double, 3>{px + vol * sph->V[0] + t[0], py + vol * sph->V[1] + t[1],
+                                   pz + vol * sph->V[2] + t[2]};
+    };
+    const auto p0 = total();
+    s.run(400);
+    const auto p1 = total();
+    INFO("avg " << avg << " covered " << s.cpl->stats().covered << " uncovered "
+                << s.cpl->stats().uncovered);
+    CHECK(s.cpl->stats().covered > 20); // the test exercises covering and uncovering
+    for (int a = 0; a < 3; ++a)
+      CHECK(std::abs(p1[a] - p0[a]) < 1e-10 * (1 + std::abs(p0[0])));
+    CHECK(std::abs(s.cpl->mass_drift()) < 1e-3);
+  }
+}
+
+TEST_CASE("Couette flow over a plate matches the flat-wall result and gives the wall position") {
+  for (double h : {2.5, 2.8, 3.0, 3.3}) {
+    const auto r = run_couette(h);
+    std::cout << fmt::format("couette plate h = {}: fitted wall {:.6f}, expected {:.2f}, wall "
+                             "position error h - wall = {:+.3f}, max dev {:.2e}, {:.2f} s\n",
+                             h, r.wall_fit, r.wall_expected, h - r.wall_fit, r.max_dev, r.seconds);
+    CHECK(r.wall_fit == Approx(r.wall_expected).margin(1e-6));
+    CHECK(r.max_dev < 1e-6);
+  }
+}
+
+TEST_CASE("drag of a simple cubic sphere array (small): hydrodynamic radius and error") {
+  // Dilute case fixes a_h; the denser case is checked with it.
+  const auto dilute = run_drag(24, 3.0);
+  const double ah = fit_radius(dilute);
+  const auto dense = run_drag(10, 3.0);
+  const double err = drag_error_with(dense, ah);
+  std::cout << fmt::format("drag L=24 a=3: c={:.4f} K={:.4f} K_th={:.4f} a_h={:.4f} ({} steps, "
+                           "{:.1f} s)\n",
+                           dilute.c, dilute.K, dilute.K_theory, ah, dilute.steps, dilute.seconds);
+  std::cout << fmt::format("drag L=10 a=3: c={:.4f} K={:.4f} K_th(a)={:.4f}, error with a_h "
+                           "{:+.4f} ({} steps, {:.1f} s)\n",
+                           dense.c, dense.K, dense.K_theory, err, dense.steps, dense.seconds);
+  CHECK(std::abs(ah - 3.0) < 0.6); // Ladd: a_h - a is a fraction of dx
+  CHECK(std::abs(err) < 0.05);
+}
+
+TEST_CASE("free sphere in simple shear rotates at gamma/2 and moves with the fluid") {
+  // average_two_steps: true gives Omega/(gamma/2) = 1.57 for this light rigid sphere (solid
+  // interior, density 1): an open defect of the force averaging, reported, kept visible here.
+  for (bool avg : {false, true}) {
+    const auto r = run_shear(24, 3.0, 0.02, 3000, avg);
+    std::cout << fmt::format("shear n=24 a=3 average_two_steps={}: Omega/(gamma/2) = {:.4f}, "
+                             "slip = {:+.2e}, {:.1f} s\n",
+                             avg, r.omega_ratio, r.slip, r.seconds);
+    CHECK(r.omega_ratio == Approx(1.0).margin(0.05));
+    CHECK(std::abs(r.slip) < 0.02);
+  }
+}
+
+TEST_CASE("two-step averaging smooths the force on a moving sphere, keeps its mean") {
+  // A sphere dragged at constant velocity through a periodic box: the force jumps when links
+  // appear or vanish. Averaging over two steps halves the step-to-step jumps.
+  LbmD3Q19Params fp;
+  fp.nx = 24;
+  fp.ny = fp.nz = 16;
+  fp.bottom_wall = fp.top_wall = false;
+  double mean[2], jump[2];
+  for (int avg = 0; avg < 2; ++avg) {
+    Sim s(fp, coupling::BounceBackParams{.average_two_steps = avg == 1});
+    auto* sph = s.add(
+        std::make_unique<RigidSphere>("sphere", std::array<double, 3>{8.2, 7.7, 7.4}, 4.0, 3));
+    sph->mode = RigidSphere::Mode::prescribed;
+    sph->V = {0.01, 0, 0};
+    sph->place();
+    s.start();
+    s.run(300);
+    double sum = 0, sj = 0, prev = 0;
+    const int n = 400;
+    for (int i = 0; i < n; ++i) {
+      s.run(1);
+      const double f = s.cpl->body_force(0)[0];
+      sum += f;
+      if (i > 0) sj += std::abs(f - prev);
+      prev = f;
+    }
+    mean[avg] = sum / n;
+    jump[avg] = sj / (n - 1);
+  }
+  std::cout << fmt::format("averaging: mean Fx off {:.4e} on {:.4e}; mean |dF| off {:.3e} on "
+                           "{:.3e}\n",
+                           mean[0], mean[1], jump[0], jump[1]);
+  CHECK(mean[1] == Approx(mean[0]).epsilon(0.02));
+  CHECK(jump[1] < 0.75 * jump[0]);
+}
+
+TEST_CASE("extreme cases stop with a clear message or run") {
+  SECTION("wall velocity beyond the Mach limit") {
+    LbmD3Q19Params fp;
+    fp.nx = fp.ny = fp.nz = 16;
+    fp.bottom_wall = fp.top_wall = false;
+    Sim s(fp);
+    auto* sph =
+        s.add(std::make_unique<RigidSphere>("sphere", std::array<double, 3>{8, 8, 8}, 4.0, 2));
+    sph->mode = RigidSphere::Mode::prescribed;
+    sph->V = {0.2, 0, 0}; // Ma 0.35: runs
+    sph->place();
+    s.start();
+    s.run(20);
+    sph->V = {0.3, 0, 0}; // Ma 0.52 > 0.5
+    CHECK_THROWS_AS(s.run(5), NumericalInstability);
+  }
+  SECTION("sphere placed through the wall") {
+    LbmD3Q19Params fp;
+    fp.nx = fp.ny = fp.nz = 16;
+    Sim s(fp);
+    s.add(std::make_unique<RigidSphere>("sphere", std::array<double, 3>{8, 8, 3.0}, 4.0, 2));
+    CHECK_THROWS_AS(s.start(), ConfigError);
+  }
+  SECTION("sphere touching the plate runs") {
+    LbmD3Q19Params fp;
+    fp.nx = fp.ny = 16;
+    fp.nz = 16;
+    fp.top_wall_velocity = 0.01;
+    Sim s(fp);
+    s.add(std::make_unique<Plate>("plate", 17, 17, 2.5));
+    s.add(std::make_unique<RigidSphere>("sphere", std::array<double, 3>{8, 8, 6.3}, 4.0, 3));
+    s.start();
+    s.run(200);
+    CHECK(s.fluid->find_non_finite() < 0);
+    CHECK(s.cpl->body_links(1) > 0);
+  }
+  SECTION("crushed shell (material thinner than a link) is detected") {
+    LbmD3Q19Params fp;
+    fp.nx = fp.ny = fp.nz = 20;
+    fp.bottom_wall = fp.top_wall = false;
+    Sim s(fp);
+    s.add(std::make_unique<RigidSphere>("shell", std::array<double, 3>{10.1, 9.9, 10.2}, 6.0, 3,
+                                        5.6));
+    CHECK_THROWS_AS(s.start(), NumericalInstability);
+  }
+}

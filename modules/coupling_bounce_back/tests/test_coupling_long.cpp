@@ -1,0 +1,53 @@
+// Long validation runs of the bounce_back coupling (label `long`): the sphere-array drag at
+// several solid fractions and resolutions, the shear test at a larger size, the mass ledger
+// over a long oscillating motion.
+#include "coupling_cases.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <iostream>
+
+using namespace capsim;
+using namespace capsim::cbtest;
+
+TEST_CASE("drag of a simple cubic array, c from 0.004 to 0.2, two resolutions") {
+  for (double a : {3.0, 4.5}) {
+    const int Ld = int(std::lround(a * std::cbrt(4.0 * std::numbers::pi / (3.0 * 0.004))));
+    const auto dilute = run_drag(Ld, a);
+    const double ah = fit_radius(dilute);
+    std::cout << fmt::format("a={} L={} c={:.4f}: a_h={:.4f} ({:.1f} s)\n", a, Ld, dilute.c, ah,
+                             dilute.seconds);
+    for (double c : {0.02, 0.08, 0.2}) {
+      const int L = int(std::lround(a * std::cbrt(4.0 * std::numbers::pi / (3.0 * c))));
+      const auto r = run_drag(L, a);
+      const double err = drag_error_with(r, ah);
+      std::cout << fmt::format("  L={} c={:.4f} K={:.4f} K_th={:.4f} err(a_h)={:+.4f} ({:.1f} s)\n",
+                               L, r.c, r.K, r.K_theory, err, r.seconds);
+      CHECK(std::abs(err) < 0.05);
+    }
+  }
+}
+
+TEST_CASE("mass drift stays bounded for a sphere oscillating for 20000 steps") {
+  LbmD3Q19Params fp;
+  fp.nx = 32;
+  fp.ny = fp.nz = 20;
+  fp.bottom_wall = fp.top_wall = false;
+  Sim s(fp);
+  auto* sph =
+      s.add(std::make_unique<RigidSphere>("sphere", std::array<double, 3>{15.3, 9.7, 9.4}, 5.0, 3));
+  sph->mode = RigidSphere::Mode::prescribed;
+  s.start();
+  double worst_first = 0, worst_second = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; i += 50) {
+    sph->V = {0.02 * std::cos(2 * std::numbers::pi * i / 2000.0), 0, 0};
+    s.run(50);
+    const double d = std::abs(s.cpl->mass_drift());
+    (i < n / 2 ? worst_first : worst_second) = std::max(i < n / 2 ? worst_first : worst_second, d);
+  }
+  std::cout << fmt::format("mass drift: max |dM/M| first half {:.3e}, second half {:.3e}\n",
+                           worst_first, worst_second);
+  CHECK(worst_second < 1e-4);
+  CHECK(worst_second < 2 * worst_first + 1e-7);
+}
