@@ -190,6 +190,10 @@ int cmd_check(const capsim::Registry& reg, const Args& a) {
   // Groups need built modules; building allocates, which `check` reports but does not run.
   auto sys = capsim::build_system(scene, reg, capsim::Log{});
   print_groups(capsim::collect_groups(*sys));
+  // The stability guards and the initial geometry: everything a run checks before step 0.
+  capsim::Scheduler scheduler(*sys, scene.run);
+  scheduler.initialise();
+  std::cout << "stability guards: passed\n";
   return kExitOk;
 }
 
