@@ -43,6 +43,7 @@ void OutputWriter::observe_all(const System& sys, std::int64_t step, Observables
 
 void OutputWriter::on_start(const Scheduler& s) {
   wall_start_ = now_s();
+  first_step_ = s.completed_steps();
   make_directories(dir_);
   write_file_atomic(dir_ + "/scene.yaml", to_yaml(scene_));
   if (scene_.output.snapshot_interval > 0) make_directories(dir_ + "/snapshots");
@@ -57,12 +58,16 @@ void OutputWriter::on_start(const Scheduler& s) {
 
 void OutputWriter::on_step(const Scheduler& s) {
   const std::int64_t n = s.completed_steps();
-  if (scene_.output.timeseries_interval > 0 && n % scene_.output.timeseries_interval == 0) write_row(s);
+  if (scene_.output.timeseries_interval > 0 && n % scene_.output.timeseries_interval == 0) {
+    write_row(s);
+    write_events(s);
+  }
   if (scene_.output.snapshot_interval > 0 && n % scene_.output.snapshot_interval == 0) write_snapshot(s);
 }
 
 void OutputWriter::on_finish(const Scheduler& s) {
   csv_.flush();
+  write_events(s);
   write_summary(s, "completed");
 }
 
@@ -83,6 +88,36 @@ void OutputWriter::write_row(const Scheduler& s) {
     row += fmt::format("{}{:.10g}", i ? "," : "", obs_.values()[i]);
   csv_ << row << '\n';
   csv_.flush();
+}
+
+void OutputWriter::write_events(const Scheduler& s) {
+  const auto& sys = s.system();
+  if (events_.size() != sys.adhesion.size()) {
+    events_.resize(sys.adhesion.size());
+    event_files_.resize(sys.adhesion.size());
+  }
+  for (std::size_t i = 0; i < sys.adhesion.size(); ++i) {
+    EventTable& t = events_[i];
+    sys.adhesion[i]->drain_events(t);
+    if (t.rows.empty() || t.columns.empty()) continue;
+    std::ofstream& f = event_files_[i];
+    if (!f.is_open()) {
+      const std::string path = dir_ + "/" + sys.adhesion_names[i] + "." + t.stream + ".csv";
+      f.open(path, first_step_ > 0 ? std::ios::app : std::ios::trunc); // append on a continued run
+      if (!f) throw IoError("cannot write '" + path + "'");
+      std::string header;
+      for (std::size_t c = 0; c < t.columns.size(); ++c) header += (c ? "," : "") + t.columns[c];
+      f << header << '\n';
+    }
+    const std::size_t nc = t.columns.size();
+    std::string block;
+    for (std::size_t r = 0; r + nc <= t.rows.size(); r += nc) {
+      for (std::size_t c = 0; c < nc; ++c) block += fmt::format("{}{:.10g}", c ? "," : "", t.rows[r + c]);
+      block += '\n';
+    }
+    f << block;
+    f.flush();
+  }
 }
 
 void OutputWriter::write_snapshot(const Scheduler& s) {

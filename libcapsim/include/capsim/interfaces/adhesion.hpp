@@ -12,9 +12,20 @@
 #include <capsim/interfaces/elastic_body.hpp>
 
 #include <cstddef>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace capsim {
+
+/// Discrete events a model records between output intervals (Bell: every bond rupture, with
+/// its position relative to the contact centre). Rows are flat: columns.size() values each.
+struct EventTable {
+  std::string stream;                ///< file stem: written to "<instance>.<stream>.csv"
+  std::vector<std::string> columns;  ///< "name [unit]"
+  std::vector<double> rows;          ///< row-major values
+  void clear() { rows.clear(); }
+};
 
 class Adhesion {
 public:
@@ -33,6 +44,9 @@ public:
   virtual void report(GroupReport& report, const Units& units) const = 0;
   virtual void observe(Observables& out) const = 0;
   virtual std::size_t memory_bytes() const = 0;
+  /// Moves the events recorded since the last call into `out` (sets stream and columns,
+  /// replaces rows). Models without events leave `out.rows` empty; that is the default.
+  virtual void drain_events(EventTable& out) { out.clear(); }
 };
 
 } // namespace capsim

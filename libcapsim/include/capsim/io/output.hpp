@@ -6,6 +6,7 @@
 //   summary.json      steps, wall time, per-phase times, MLUPS, final observables, groups
 //   snapshots/*.vti   fluid fields;  snapshots/<body>_*.vtp  body nodes and surfaces
 //   snapshots.pvd     the ParaView index of all snapshots
+//   <name>.<stream>.csv  discrete events of an adhesion model (Bell: ruptures.csv rows)
 #pragma once
 
 #include <capsim/core/scheduler.hpp>
@@ -40,9 +41,13 @@ private:
   std::string dir_;
   std::ofstream csv_;
   std::vector<std::string> columns_;
+  void write_events(const Scheduler& s);
   Observables obs_;
+  std::vector<EventTable> events_;         ///< one per adhesion instance
+  std::vector<std::ofstream> event_files_; ///< opened on the first event
   PvdIndex pvd_;
   double wall_start_ = 0;
+  std::int64_t first_step_ = 0;
 };
 
 } // namespace capsim::io
