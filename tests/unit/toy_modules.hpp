@@ -65,7 +65,16 @@ public:
     a_->nodes().fx[0] += f_;
     b_->nodes().fx[0] -= f_;
   }
-  void apply_topology(const StepInfo&) override { phase_log().push_back("adhesion_topology"); }
+  void apply_topology(const StepInfo& s) override {
+    phase_log().push_back("adhesion_topology");
+    pending_.push_back(double(s.step)); // one "event" per step, for the output tests
+  }
+  void drain_events(EventTable& out) override {
+    out.stream = "ticks";
+    out.columns = {"step [dt]"};
+    out.rows = std::move(pending_);
+    pending_.clear();
+  }
   double energy() const override { return 0; }
   void report(GroupReport&, const Units&) const override {}
   void observe(Observables& out) const override { out.add("force", "m dx/dt^2", f_); }
@@ -74,6 +83,7 @@ public:
 private:
   double f_;
   ElasticBody *a_ = nullptr, *b_ = nullptr;
+  std::vector<double> pending_;
 };
 
 inline void register_toys(Registry& r) {
