@@ -6,10 +6,14 @@ capsim_add_module(adhesion_bell
   REGISTER register_adhesion_bell
   HEADERS capsim/adhesion/bell.hpp
   DEPENDS capsim::adhesion_common)
+# sqrt without errno lets the batched pair loop vectorise (no errno semantics are relied on).
+target_compile_options(capsim_adhesion_bell PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 
 # `capsim bench adhesion` as a standalone executable.
+# It links the builtin module list (defined after all modules), so that it times the real
+# lbm_d3q19 step when that module is built, without adhesion_bell depending on it.
 add_executable(capsim_bench_adhesion src/bench_main.cpp)
-target_link_libraries(capsim_bench_adhesion PRIVATE capsim::adhesion_bell capsim_warnings
+target_link_libraries(capsim_bench_adhesion PRIVATE capsim::builtin capsim_warnings
                                                     capsim_tuning)
 
 if(CAPSIM_BUILD_TESTS)

@@ -1,24 +1,23 @@
-# lsm_substrate: compliant substrate as a simple cubic lattice-spring solid (ElasticBody), plus
-# the "solids" benchmark (substrate + shell, so this module links lsm_shell).
-if(NOT TARGET capsim_lsm_shell)
-  message(FATAL_ERROR "lsm_substrate needs lsm_shell (its solids benchmark times both): "
-                      "enable CAPSIM_MODULE_LSM_SHELL")
-endif()
+# lsm_substrate: compliant substrate as a simple cubic lattice-spring solid (ElasticBody).
+# Independent of every other module; the "solids" benchmark (substrate + shell vs the D3Q19
+# fluid step) lives in bench/ as its own target, built only when lsm_shell and lbm_d3q19 are.
 capsim_add_module(lsm_substrate
-  SOURCES src/lsm_substrate.cpp src/bench_solids.cpp
+  SOURCES src/lsm_substrate.cpp
   REGISTER register_lsm_substrate
-  HEADERS capsim/body/lsm_substrate.hpp
-  DEPENDS capsim::lsm_shell)
+  HEADERS capsim/body/lsm_substrate.hpp)
 # sqrt without errno lets the spring kernels vectorise (no NaN/errno semantics are relied on).
 target_compile_options(capsim_lsm_substrate PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 
-# Tools (not tests): the standalone benchmark and the error-vs-run-time study.
-add_executable(capsim_bench_solids tools/bench_solids_main.cpp)
-target_include_directories(capsim_bench_solids PRIVATE src)
-target_link_libraries(capsim_bench_solids PRIVATE capsim::lsm_substrate capsim_warnings capsim_tuning)
-target_compile_options(capsim_bench_solids PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
-add_executable(capsim_solids_accuracy tools/solids_accuracy.cpp)
-target_link_libraries(capsim_solids_accuracy PRIVATE capsim::lsm_substrate capsim_warnings capsim_tuning)
+# The solids benchmark library (target capsim_solids_bench, registered like a module) and its
+# standalone executable capsim_bench_solids.
+add_subdirectory(bench)
+
+# Error-vs-run-time study of the two solid bodies (a tool, not a test): needs the shell too.
+if(TARGET capsim::lsm_shell)
+  add_executable(capsim_solids_accuracy tools/solids_accuracy.cpp)
+  target_link_libraries(capsim_solids_accuracy PRIVATE capsim::lsm_substrate capsim::lsm_shell
+                                                       capsim_warnings capsim_tuning)
+endif()
 
 if(CAPSIM_BUILD_TESTS)
   add_subdirectory(tests)

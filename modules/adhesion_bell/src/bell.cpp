@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 
@@ -29,6 +30,76 @@ constexpr double k_boltzmann = 1.380649e-23; // J/K
 std::uint64_t pair_entity(std::int32_t a_node, std::int32_t b_node) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a_node)) << 32) |
          static_cast<std::uint64_t>(static_cast<std::uint32_t>(b_node));
+}
+
+// Batched CounterRng::uniform(step, pair_entity(a_node, b[q])) for n pairs of one capsule node:
+// Philox4x32-10 (Salmon et al., SC'11; Random123's r123::Philox4x32) written as a plain loop
+// over pairs so that the compiler runs it on SIMD lanes (32x32->64 multiplies: vpmuludq). Key
+// word 0 is common to both streams, key word 1 (the stream) is per pair. Bit-identical to
+// CounterRng::uniform (checked at construction).
+constexpr std::uint32_t kPhiloxM0 = 0xD2511F53u, kPhiloxM1 = 0xCD9E8D57u;
+constexpr std::uint32_t kPhiloxW0 = 0x9E3779B9u, kPhiloxW1 = 0xBB67AE85u;
+
+std::uint32_t philox_key0(std::uint64_t seed) { // = CounterRng's key word 0
+  return static_cast<std::uint32_t>(seed) ^ (static_cast<std::uint32_t>(seed >> 32) * 0x9E3779B9u);
+}
+
+void uniform_batch(std::uint32_t key0, const std::uint32_t *__restrict key1, std::uint64_t step,
+                   std::int32_t a_node, const std::int32_t *__restrict b, std::size_t n,
+                   double *__restrict u) {
+  const auto s0 = static_cast<std::uint32_t>(step), s1 = static_cast<std::uint32_t>(step >> 32);
+  const auto a = static_cast<std::uint32_t>(a_node);
+#pragma omp simd
+  for (std::size_t q = 0; q < n; ++q) {
+    std::uint32_t c0 = s0, c1 = s1, c2 = static_cast<std::uint32_t>(b[q]), c3 = a;
+    std::uint32_t k0 = key0, k1 = key1[q];
+    for (int round = 0; round < 10; ++round) {
+      if (round > 0) {
+        k0 += kPhiloxW0;
+        k1 += kPhiloxW1;
+      }
+      const std::uint64_t p0 = static_cast<std::uint64_t>(kPhiloxM0) * c0;
+      const std::uint64_t p1 = static_cast<std::uint64_t>(kPhiloxM1) * c2;
+      const std::uint32_t n0 = static_cast<std::uint32_t>(p1 >> 32) ^ c1 ^ k0;
+      const std::uint32_t n2 = static_cast<std::uint32_t>(p0 >> 32) ^ c3 ^ k1;
+      c1 = static_cast<std::uint32_t>(p1);
+      c3 = static_cast<std::uint32_t>(p0);
+      c0 = n0;
+      c2 = n2;
+    }
+    const std::uint64_t hi = (static_cast<std::uint64_t>(c0) << 21) ^ (c1 >> 11);
+    const auto m = static_cast<std::int64_t>(hi & ((std::uint64_t(1) << 53) - 1));
+    u[q] = (static_cast<double>(m) + 0.5) * 0x1.0p-53;
+  }
+}
+// exp(x) for the repulsion, x = -r/l_s in [-r_cut/l_s, 0]: Cody-Waite reduction
+// x = n ln2 + t, |t| <= ln2/2, degree-13 Taylor polynomial of e^t (truncation < 1e-17
+// relative), times 2^n built from the exponent bits. Plain arithmetic, so a loop over pairs
+// runs on SIMD lanes; within 2 ulp of std::exp for |x| < 700 (checked at construction).
+inline double exp_simd(double x) {
+  constexpr double log2e = 1.4426950408889634074, ln2_hi = 6.93147180369123816490e-01,
+                   ln2_lo = 1.90821492927058770002e-10, shifter = 0x1.8p52;
+  x = std::max(x, -700.0);
+  const double nd = (x * log2e + shifter) - shifter; // round to nearest
+  const double t = (x - nd * ln2_hi) - nd * ln2_lo;
+  double p = 1.0 / 6227020800.0;
+  p = p * t + 1.0 / 479001600.0;
+  p = p * t + 1.0 / 39916800.0;
+  p = p * t + 1.0 / 3628800.0;
+  p = p * t + 1.0 / 362880.0;
+  p = p * t + 1.0 / 40320.0;
+  p = p * t + 1.0 / 5040.0;
+  p = p * t + 1.0 / 720.0;
+  p = p * t + 1.0 / 120.0;
+  p = p * t + 1.0 / 24.0;
+  p = p * t + 1.0 / 6.0;
+  p = p * t + 0.5;
+  p = p * t + 1.0;
+  p = p * t + 1.0;
+  const auto bits = static_cast<std::uint64_t>(static_cast<std::int64_t>(nd) + 1023) << 52;
+  double scale;
+  std::memcpy(&scale, &bits, sizeof scale);
+  return p * scale;
 }
 } // namespace
 
@@ -118,6 +189,41 @@ BellAdhesion::BellAdhesion(const BellParams &params, std::uint64_t seed,
       rng_rupture_(seed, streams::bond_rupture), rng_formation_(seed, streams::bond_formation),
       key_path_(key_path) {
   repulsion_.prepare();
+  philox_key0_ = philox_key0(seed);
+  // The batched draws must reproduce CounterRng bit for bit (guards against a change there).
+  const std::uint32_t keys[4] = {streams::bond_rupture, streams::bond_formation,
+                                 streams::bond_rupture, streams::bond_formation};
+  const std::int32_t b[4] = {0, 1, 5000, 2147483647};
+  for (std::uint64_t st : {std::uint64_t(0), std::uint64_t(123456789), std::uint64_t(1) << 40}) {
+    double u[4];
+    uniform_batch(philox_key0_, keys, st, 77, b, 4, u);
+    for (int q = 0; q < 4; ++q) {
+      const CounterRng &rng = keys[q] == streams::bond_rupture ? rng_rupture_ : rng_formation_;
+      CAPSIM_CHECK(u[q] == rng.uniform(st, pair_entity(77, b[q])),
+                   "adhesion 'bell': batched Philox draws differ from CounterRng");
+    }
+  }
+  for (double x = -40.0; x <= 0.0; x += 0.0123) {
+    const double ref = std::exp(x);
+    CAPSIM_CHECK(std::abs(exp_simd(x) - ref) <= 4.5e-16 * ref,
+                 "adhesion 'bell': vectorised exp out of its error bound");
+  }
+}
+
+void BellAdhesion::Scratch::resize_pairs(std::size_t n) {
+  for (auto *v : {&jb, &j})
+    v->resize(n);
+  key1.resize(n);
+  for (auto *v : {&dx, &dy, &dz, &r2, &u, &r, &e_rep, &g})
+    v->resize(n);
+}
+
+std::size_t BellAdhesion::Scratch::memory_bytes() const {
+  return (slot.capacity() + jb.capacity() + j.capacity() + key1.capacity()) *
+             sizeof(std::int32_t) +
+         (dx.capacity() + dy.capacity() + dz.capacity() + r2.capacity() + u.capacity() +
+          r.capacity() + e_rep.capacity() + g.capacity()) *
+             sizeof(double);
 }
 
 namespace {
@@ -262,6 +368,9 @@ void BellAdhesion::compute_forces(const StepInfo &step) {
 void BellAdhesion::process_chunk(Chunk &c, std::size_t begin, std::size_t end, const StepInfo &step,
                                  Scratch &scratch) {
   c.reset();
+  // Chunk sums kept in registers (same order of additions as accumulating into c directly).
+  double energy = 0, tension = 0, length = 0, mid_x = 0, mid_y = 0;
+  std::int64_t bonds = 0;
   NodeSet &an = a_->nodes();
   const NodeSet &bn = b_->nodes();
   std::int32_t *slot = scratch.slot.data();
@@ -283,7 +392,7 @@ void BellAdhesion::process_chunk(Chunk &c, std::size_t begin, std::size_t end, c
 
     double fx = 0, fy = 0, fz = 0;
     std::int32_t kept = 0;
-    auto keep = [&](std::int32_t jb, std::int32_t j) {
+    auto keep = [&](std::int32_t jb, std::int32_t j) __attribute__((always_inline)) {
       c.next_b_local.push_back(jb);
       c.next_b.push_back(j);
       ++kept;
@@ -291,16 +400,15 @@ void BellAdhesion::process_chunk(Chunk &c, std::size_t begin, std::size_t end, c
     // A bond of length r along d = x_i - x_j: energy, statistics, rupture draw. Returns the
     // spring's -dU/dr (positive pushes the nodes apart).
     auto bond = [&](std::int32_t jb, std::int32_t j, double r, double dx, double dy,
-                    bool in_range) {
+                    bool in_range, double u) __attribute__((always_inline)) {
       const double ext = r - l_eq;
-      c.energy += 0.5 * kappa * ext * ext;
-      c.tension += kappa * ext;
-      c.length += r;
+      energy += 0.5 * kappa * ext * ext;
+      tension += kappa * ext;
+      length += r;
       const double mx = px - 0.5 * dx, my = py - 0.5 * dy;
-      c.mid_x += mx;
-      c.mid_y += my;
-      ++c.bonds;
-      const double u = rng_rupture_.uniform(st, pair_entity(i, j));
+      mid_x += mx;
+      mid_y += my;
+      ++bonds;
       // Inside r_cut the bound decides most draws; beyond it w_r is evaluated every time.
       const bool breaks =
           (!in_range || u < w_r_bound_) && u < step_probability(rates_.log_rupture(r) + log_dt_);
@@ -313,32 +421,80 @@ void BellAdhesion::process_chunk(Chunk &c, std::size_t begin, std::size_t end, c
       return -kappa * ext;
     };
 
-    cells_.for_each_within(
-        px, py, pz, [&](std::int32_t jb, double dx, double dy, double dz, double r2) {
-          ++c.pairs;
-          const double r = std::sqrt(r2);
-          const std::int32_t j = b_ids_[std::size_t(jb)];
-          double f, e_rep;
-          repulsion_.eval_inside(r, e_rep, f);
-          c.energy += e_rep;
-          if (slot[jb] >= 0) {
-            slot[jb] = -2; // matched: this bond is handled here
-            f += bond(jb, j, r, dx, dy, true);
-          } else if (w_f_bound_ > 0) { // (k_on = 0: no draw needed)
-            const double u = rng_formation_.uniform(st, pair_entity(i, j));
-            if (u < w_f_bound_ && u < step_probability(rates_.log_formation(r) + log_dt_)) {
-              ++c.formed;
-              keep(jb, j);
-            }
-          }
-          if (r2 > 0) { // coincident nodes: no direction, no force
-            const double g = f / r;
-            fx += g * dx;
-            fy += g * dy;
-            fz += g * dz;
-            c.b_force.push(j, -g * dx, -g * dy, -g * dz);
-          }
-        });
+    // Candidate pairs in visit order, then every pair's draw in one SIMD batch (rupture
+    // stream for a bond, formation stream otherwise: the same numbers as drawing one by one),
+    // then the decisions and forces in visit order.
+    std::size_t n = 0;
+    cells_.for_each_within(px, py, pz,
+                           [&](std::int32_t jb, double dx, double dy, double dz, double r2) {
+                             if (n == scratch.jb.size())
+                               scratch.resize_pairs(std::max<std::size_t>(64, 2 * n));
+                             scratch.jb[n] = jb;
+                             scratch.dx[n] = dx;
+                             scratch.dy[n] = dy;
+                             scratch.dz[n] = dz;
+                             scratch.r2[n] = r2;
+                             ++n;
+                           });
+    c.pairs += std::int64_t(n);
+    for (std::size_t q = 0; q < n; ++q) {
+      const std::int32_t jb = scratch.jb[q];
+      scratch.j[q] = b_ids_[std::size_t(jb)];
+      scratch.key1[q] = slot[jb] >= 0 ? streams::bond_rupture : streams::bond_formation;
+    }
+    uniform_batch(philox_key0_, scratch.key1.data(), st, i, scratch.j.data(), n,
+                  scratch.u.data());
+    {
+      // Distance, repulsion (one exp: ExpRepulsion::eval_inside) and the pair's total
+      // -dU/dr / r (repulsion, plus the spring for a bond): SIMD over the pairs.
+      const double u_s = repulsion_.u_s, l_s = repulsion_.l_s,
+                   us_ls = repulsion_.u_s / repulsion_.l_s, shift = repulsion_.cached_shift;
+      const double *__restrict r2v = scratch.r2.data();
+      const std::uint32_t *__restrict key = scratch.key1.data();
+      double *__restrict rv = scratch.r.data();
+      double *__restrict ev = scratch.e_rep.data();
+      double *__restrict gv = scratch.g.data();
+#pragma omp simd
+      for (std::size_t q = 0; q < n; ++q) {
+        const double r = std::sqrt(r2v[q]);
+        const double e = exp_simd(-r / l_s);
+        double f = us_ls * e;
+        if (key[q] == streams::bond_rupture)
+          f += -kappa * (r - l_eq);
+        rv[q] = r;
+        ev[q] = u_s * e - shift;
+        gv[q] = r2v[q] > 0 ? f / r : 0.0;
+      }
+    }
+    const std::size_t at = c.b_force.grow(n);
+    std::size_t pushed = at;
+    for (std::size_t q = 0; q < n; ++q) {
+      const std::int32_t jb = scratch.jb[q], j = scratch.j[q];
+      const double r = scratch.r[q], u = scratch.u[q];
+      energy += scratch.e_rep[q];
+      if (slot[jb] >= 0) {
+        slot[jb] = -2; // matched: this bond is handled here
+        bond(jb, j, r, scratch.dx[q], scratch.dy[q], true, u);
+      } else if (w_f_bound_ > 0) { // (k_on = 0: no draw needed)
+        if (u < w_f_bound_ && u < step_probability(rates_.log_formation(r) + log_dt_)) {
+          ++c.formed;
+          keep(jb, j);
+        }
+      }
+      if (scratch.r2[q] > 0) { // coincident nodes: no direction, no force
+        const double g = scratch.g[q], gx = g * scratch.dx[q], gy = g * scratch.dy[q],
+                     gz = g * scratch.dz[q];
+        fx += gx;
+        fy += gy;
+        fz += gz;
+        c.b_force.node[pushed] = j;
+        c.b_force.fx[pushed] = -gx;
+        c.b_force.fy[pushed] = -gy;
+        c.b_force.fz[pushed] = -gz;
+        ++pushed;
+      }
+    }
+    c.b_force.truncate(pushed);
 
     // Bonds stretched beyond r_cut (not visited above).
     for (std::size_t k = k0; k < k1; ++k) {
@@ -359,7 +515,7 @@ void BellAdhesion::process_chunk(Chunk &c, std::size_t begin, std::size_t end, c
         continue;
       }
       const double r = std::sqrt(r2);
-      const double f = bond(jb, j, r, dx, dy, false);
+      const double f = bond(jb, j, r, dx, dy, false, rng_rupture_.uniform(st, pair_entity(i, j)));
       const double g = f / r; // r >= r_cut > 0
       fx += g * dx;
       fy += g * dy;
@@ -371,6 +527,12 @@ void BellAdhesion::process_chunk(Chunk &c, std::size_t begin, std::size_t end, c
     an.fz[std::size_t(i)] += fz;
     next_count_[ia] = kept;
   }
+  c.energy = energy;
+  c.tension = tension;
+  c.length = length;
+  c.mid_x = mid_x;
+  c.mid_y = mid_y;
+  c.bonds = bonds;
 }
 
 void BellAdhesion::apply_topology(const StepInfo &) {
@@ -553,7 +715,7 @@ std::size_t BellAdhesion::memory_bytes() const {
          (c.next_b.capacity() + c.next_b_local.capacity()) * sizeof(std::int32_t) +
          c.events.capacity() * sizeof(RuptureEvent);
   for (const Scratch &s : scratch_)
-    m += s.slot.capacity() * sizeof(std::int32_t);
+    m += s.memory_bytes();
   m += (events_.capacity() + pending_events_.capacity()) * sizeof(RuptureEvent);
   return m;
 }

@@ -8,7 +8,10 @@
 //              r_cut = 4 dx, so the default patch carries ~15,000 bonds once all are formed.
 //   The bonds are formed at the start (form_all_bonds) and then reshuffled every step with
 //   the paper's rates, so the count stays near 15,000 during the timing.
-// Reference: a pure D3Q19 streaming copy on the paper's 70 x 40 x 46 box: per cell, 19
+// References, same process, same thread count: the real fluid step (apply_boundaries +
+//   collide_stream) of lbm_d3q19 on the paper's 70 x 40 x 46 box at tau = 1, when that module
+//   is registered (the target is stated against it); and
+//   a pure D3Q19 streaming copy on the paper's 70 x 40 x 46 box: per cell, 19
 //   doubles read from one SoA array and written (shifted by c_q, periodic) to another,
 //   OpenMP over z with the same thread count. A real LBM step (collision + streaming +
 //   boundaries) costs more, so the ratio reported is an upper bound on adhesion's share.
@@ -25,6 +28,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -160,7 +164,29 @@ void step_once(BellAdhesion &bell, PatchScene &scene, std::int64_t step, int thr
   bell.apply_topology(info);
 }
 
-int timing(const Args &a, std::ostream &out) {
+/// Full fluid step (apply_boundaries + collide_stream), median of 5 blocks; seconds per step.
+double fluid_step_seconds(Fluid &fluid, int threads, int steps) {
+  std::int64_t step = 0;
+  auto once = [&]() {
+    const StepInfo info{step++, 1.0, threads};
+    fluid.apply_boundaries(info, nullptr);
+    fluid.collide_stream(info);
+  };
+  for (int s = 0; s < 3; ++s)
+    once();
+  std::vector<double> blocks;
+  const int per_block = std::max(1, steps / 5);
+  for (int b = 0; b < 5; ++b) {
+    const auto t0 = Clock::now();
+    for (int s = 0; s < per_block; ++s)
+      once();
+    blocks.push_back(std::chrono::duration<double>(Clock::now() - t0).count() / per_block);
+  }
+  std::sort(blocks.begin(), blocks.end());
+  return blocks[2];
+}
+
+int timing(const Args &a, std::ostream &out, const BenchFluidFactory &make_fluid) {
   const int threads = resolve_threads(a.threads);
   const BellParams params{};
   PatchScene scene(a.patch, params.l_eq);
@@ -188,6 +214,11 @@ int timing(const Args &a, std::ostream &out) {
   const double t_adh = blocks[2];
   const double t_ref = d3q19_streaming_seconds(70, 40, 46, threads, std::max(50, a.steps / 10));
   const double nsteps = 5.0 * per_block;
+  double t_fluid = 0;
+  if (make_fluid) {
+    const std::unique_ptr<Fluid> fluid = make_fluid();
+    t_fluid = fluid_step_seconds(*fluid, threads, std::max(50, a.steps / 10));
+  }
 
   fmt::print(out, "capsim bench adhesion (model bell)\n");
   fmt::print(out,
@@ -205,8 +236,18 @@ int timing(const Args &a, std::ostream &out) {
              "  D3Q19 streaming 70x40x46:     {:9.1f} us  (19 doubles read + written per "
              "cell, {:.1f} GB/s)\n",
              1e6 * t_ref, 19.0 * 16.0 * 70 * 40 * 46 / t_ref * 1e-9);
-  fmt::print(out, "  adhesion / streaming:         {:9.3f}   (target <= 0.15: {})\n", t_adh / t_ref,
-             t_adh / t_ref <= 0.15 ? "met" : "NOT met");
+  if (t_fluid > 0) {
+    fmt::print(out,
+               "  D3Q19 fluid step 70x40x46:    {:9.1f} us  (lbm_d3q19, tau 1: apply_boundaries + "
+               "collide_stream)\n",
+               1e6 * t_fluid);
+    fmt::print(out, "  adhesion / fluid step:        {:9.3f}   (target <= 0.15: {})\n",
+               t_adh / t_fluid, t_adh / t_fluid <= 0.15 ? "met" : "NOT met");
+  } else {
+    fmt::print(out, "  D3Q19 fluid step:             not timed (lbm_d3q19 not registered)\n");
+  }
+  fmt::print(out, "  adhesion / streaming:         {:9.3f}   (streaming copy: a lower bound on a "
+             "fluid step)\n", t_adh / t_ref);
   fmt::print(out, "  adhesion memory after warm-up: {:.2f} MB\n", double(mem_warm) / 1e6);
   return 0;
 }
@@ -268,10 +309,15 @@ int sweep(const Args &a, std::ostream &out) {
 } // namespace
 
 int run_adhesion_benchmark(const std::vector<std::string> &args, std::ostream &out) {
+  return run_adhesion_benchmark(args, out, BenchFluidFactory{});
+}
+
+int run_adhesion_benchmark(const std::vector<std::string> &args, std::ostream &out,
+                           const BenchFluidFactory &fluid) {
   Args a;
   if (const int rc = parse(args, a, out); rc != 0)
     return rc;
-  return a.sweep ? sweep(a, out) : timing(a, out);
+  return a.sweep ? sweep(a, out) : timing(a, out, fluid);
 }
 
 } // namespace capsim::adhesion

@@ -2,8 +2,6 @@
 // registration).
 #include <capsim/body/lsm_substrate.hpp>
 
-#include "bench_solids.hpp"
-
 #include <capsim/core/error.hpp>
 #include <capsim/core/registry.hpp>
 
@@ -223,6 +221,39 @@ void LsmSubstrate::forces_plane(int k, const double* x, const double* y, const d
       const std::ptrdiff_t row = std::ptrdiff_t(index(0, j, k));
       const std::ptrdiff_t off =
           std::ptrdiff_t(s.dx) + std::ptrdiff_t(nx) * (s.dy + std::ptrdiff_t(ny) * s.dz);
+      const std::ptrdiff_t run = i1 - i0;
+      if (off >= run || -off >= run) {
+        // The a-run and the b-run are disjoint (every direction but (1,0,0)): one pass computes
+        // each spring and scatters it to both ends, no buffer, no dependence between lanes.
+        const std::ptrdiff_t a0 = row + i0;
+        const double* __restrict xa = x + a0;
+        const double* __restrict ya = y + a0;
+        const double* __restrict za = z + a0;
+        const double* __restrict xb = xa + off;
+        const double* __restrict yb = ya + off;
+        const double* __restrict zb = za + off;
+        const double* __restrict m = mult + i0;
+        double* __restrict fxa = fx + a0;
+        double* __restrict fya = fy + a0;
+        double* __restrict fza = fz + a0;
+        double* __restrict fxb = fx + a0 + off;
+        double* __restrict fyb = fy + a0 + off;
+        double* __restrict fzb = fz + a0 + off;
+#pragma omp simd
+        for (std::ptrdiff_t q = 0; q < run; ++q) {
+          const double dx = xb[q] - xa[q], dy = yb[q] - ya[q], dz = zb[q] - za[q];
+          const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+          const double f = coef * m[q] * (r - l0) / r; // tension pulls a towards b
+          const double gx = f * dx, gy = f * dy, gz = f * dz;
+          fxa[q] += gx;
+          fya[q] += gy;
+          fza[q] += gz;
+          fxb[q] -= gx;
+          fyb[q] -= gy;
+          fzb[q] -= gz;
+        }
+        continue;
+      }
       for (int c0 = i0; c0 < i1; c0 += kChunk) {
         const int len = std::min(kChunk, i1 - c0);
         const double* xa = x + row + c0;
@@ -396,12 +427,6 @@ void register_lsm_substrate(Registry& registry) {
       "springs k and k, E = 5k/(2a), nu = 1/4, isotropic up to the free surface. Bottom layer "
       "fixed, top quads exposed. See docs/modules/lsm_substrate.md.";
   registry.add_body(std::move(info));
-  registry.add_benchmark({"solids",
-                          "time per solid step (paper substrate + shell, RK4/Verlet, 1-2 threads) "
-                          "vs a D3Q19-sized streaming reference",
-                          [](const std::vector<std::string>& args, std::ostream& out) {
-                            return bench::run_solids_benchmark(args, out);
-                          }});
 }
 
 } // namespace capsim::modules

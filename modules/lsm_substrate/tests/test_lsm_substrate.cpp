@@ -294,7 +294,6 @@ TEST_CASE("registry: schema, parameters, memory estimate, report", "[lsm_substra
   for (const char* key : {"nx", "ny", "nz", "spacing", "origin", "k", "springs", "mass",
                           "integrator", "substeps", "damping", "adhesive", "fix_bottom"})
     CHECK(info.schema.find(key) != nullptr);
-  REQUIRE(reg.benchmark("solids") != nullptr);
   BuildContext ctx;
   ctx.name = "substrate";
   ctx.key_path = "bodies[1]";

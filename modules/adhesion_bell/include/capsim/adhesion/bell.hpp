@@ -51,10 +51,13 @@
 #include <capsim/core/params.hpp>
 #include <capsim/core/rng.hpp>
 #include <capsim/interfaces/adhesion.hpp>
+#include <capsim/interfaces/fluid.hpp>
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -198,6 +201,12 @@ private:
   };
   struct Scratch {
     std::vector<std::int32_t> slot; // per B local index: bond index of the current A node
+    // Candidate pairs of the current A node, in visit order (batched draws, see bell.cpp).
+    std::vector<std::int32_t> jb, j;
+    std::vector<std::uint32_t> key1;
+    std::vector<double> dx, dy, dz, r2, u, r, e_rep, g;
+    void resize_pairs(std::size_t n);
+    std::size_t memory_bytes() const;
   };
 
   void process_chunk(Chunk &c, std::size_t begin, std::size_t end, const StepInfo &step,
@@ -209,6 +218,7 @@ private:
   BellRates rates_;
   ExpRepulsion repulsion_;
   CounterRng rng_rupture_, rng_formation_;
+  std::uint32_t philox_key0_ = 0; // key word 0 of both streams (batched draws)
   std::string key_path_;
 
   ElasticBody *a_ = nullptr;
@@ -244,5 +254,12 @@ private:
 ///   --sweep-steps N (6000)
 /// Writes a report to `out`; returns 0, or 2 for bad arguments.
 int run_adhesion_benchmark(const std::vector<std::string> &args, std::ostream &out);
+/// Builds the fluid whose full step (apply_boundaries + collide_stream) is the benchmark's
+/// reference: the paper's 70 x 40 x 46 box at tau = 1. Empty: only the streaming copy is timed.
+using BenchFluidFactory = std::function<std::unique_ptr<Fluid>()>;
+/// As above, also timing `fluid()`'s step in the same process (registration passes the
+/// "lbm_d3q19" factory when that module is registered before this one, as in the builtin list).
+int run_adhesion_benchmark(const std::vector<std::string> &args, std::ostream &out,
+                           const BenchFluidFactory &fluid);
 
 } // namespace capsim::adhesion

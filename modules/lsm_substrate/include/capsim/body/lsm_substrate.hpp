@@ -147,6 +147,6 @@ private:
 } // namespace capsim::body
 
 namespace capsim::modules {
-/// Registers the body model "lsm_substrate" and the benchmark "solids".
+/// Registers the body model "lsm_substrate" (the benchmark "solids" is target solids_bench).
 void register_lsm_substrate(Registry& registry);
 } // namespace capsim::modules

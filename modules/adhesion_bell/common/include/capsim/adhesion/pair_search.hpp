@@ -225,6 +225,22 @@ struct ForceBuffer {
     fz.push_back(z);
   }
   std::size_t size() const { return node.size(); }
+  /// Appends n entries to be filled by the caller (a batch); returns the first new index.
+  std::size_t grow(std::size_t n) {
+    const std::size_t at = node.size();
+    node.resize(at + n);
+    fx.resize(at + n);
+    fy.resize(at + n);
+    fz.resize(at + n);
+    return at;
+  }
+  /// Drops the entries from index `n` on (undoes the unused part of grow()).
+  void truncate(std::size_t n) {
+    node.resize(n);
+    fx.resize(n);
+    fy.resize(n);
+    fz.resize(n);
+  }
   std::size_t memory_bytes() const {
     return node.capacity() * sizeof(std::int32_t) +
            (fx.capacity() + fy.capacity() + fz.capacity()) * sizeof(double);

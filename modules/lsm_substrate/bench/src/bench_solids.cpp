@@ -1,13 +1,17 @@
-#include "bench_solids.hpp"
+// The "solids" benchmark: see <capsim/bench/solids.hpp>.
+#include <capsim/bench/solids.hpp>
 
 #include <capsim/body/lsm_shell.hpp>
 #include <capsim/body/lsm_substrate.hpp>
+#include <capsim/core/registry.hpp>
+#include <capsim/fluid/lbm_d3q19.hpp>
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <ostream>
 #include <sstream>
 
@@ -58,7 +62,16 @@ int run_solids_benchmark(const std::vector<std::string>& args, std::ostream& out
   body::LsmSubstrate substrate("substrate", sp);
   body::LsmShell shell("capsule", cp);
 
-  // Streaming reference: 19 doubles per cell of the 70 x 40 x 46 D3Q19 box, read + written.
+  // Fluid reference: the real D3Q19 step of the paper's box (walls as in the paper's cell).
+  LbmD3Q19Params fp;
+  fp.nx = 70;
+  fp.ny = 40;
+  fp.nz = 46;
+  fp.tau = 1.0;
+  LbmD3Q19 fluid(fp);
+  std::int64_t fluid_step = 0;
+
+  // Copy reference: 19 doubles per cell of the 70 x 40 x 46 D3Q19 box, read + written.
   const std::ptrdiff_t cells = 70 * 40 * 46, q = 19, n = cells * q;
   std::vector<double> src(static_cast<std::size_t>(n)), dst(static_cast<std::size_t>(n));
 
@@ -66,11 +79,12 @@ int run_solids_benchmark(const std::vector<std::string>& args, std::ostream& out
                      "({} springs); {} timed steps per case, medians\n",
                      sp.nx, sp.ny, sp.nz, substrate.nodes().size(), substrate.bond_count(),
                      shell.nodes().size(), shell.network().spring_count(), reps);
-  out << fmt::format("reference: streaming copy of 19 doubles/cell over 70x40x46 cells ({:.1f} MB "
-                     "read + {:.1f} MB written per step)\n",
-                     n * 8e-6, n * 8e-6);
-  out << fmt::format("{:>8} {:>7} {:>14} {:>12} {:>12} {:>14} {:>8}\n", "method", "threads",
-                     "substrate [ms]", "shell [ms]", "total [ms]", "reference [ms]", "ratio");
+  out << "references: fluid = LbmD3Q19 70x40x46, tau 1 (apply_boundaries + collide_stream); "
+         "copy = streaming copy of 19 doubles/cell over 70x40x46 cells ("
+      << fmt::format("{:.1f} MB read + {:.1f} MB written per step)\n", n * 8e-6, n * 8e-6);
+  out << fmt::format("{:>8} {:>7} {:>14} {:>12} {:>12} {:>12} {:>11} {:>8} {:>10}\n", "method",
+                     "threads", "substrate [ms]", "shell [ms]", "total [ms]", "fluid [ms]",
+                     "copy [ms]", "ratio", "ratio_copy");
   bool met = true;
   for (int t : threads) {
     double* s = src.data();
@@ -87,7 +101,14 @@ int run_solids_benchmark(const std::vector<std::string>& args, std::ostream& out
       std::swap(s, d);
     };
     time_reps(5, stream);
-    const double ref = median(time_reps(reps, stream));
+    const double copy = median(time_reps(reps, stream));
+    auto fluid_once = [&](int) {
+      const StepInfo fi{fluid_step++, 1.0, t};
+      fluid.apply_boundaries(fi, nullptr);
+      fluid.collide_stream(fi);
+    };
+    time_reps(5, fluid_once);
+    const double ref = median(time_reps(reps, fluid_once));
     for (solid::Method m : {solid::Method::RK4, solid::Method::Verlet}) {
       solid::Settings ss = sp.integrator, cs = cp.integrator;
       ss.method = cs.method = m;
@@ -102,13 +123,14 @@ int run_solids_benchmark(const std::vector<std::string>& args, std::ostream& out
       const double tc = median(time_reps(reps, cap));
       const double ratio = (ts + tc) / ref;
       if (m == solid::Method::RK4 && ratio > 1.5) met = false;
-      out << fmt::format("{:>8} {:>7} {:>14.4f} {:>12.4f} {:>12.4f} {:>14.4f} {:>8.3f}\n",
+      out << fmt::format("{:>8} {:>7} {:>14.4f} {:>12.4f} {:>12.4f} {:>12.4f} {:>11.4f} {:>8.3f} "
+                         "{:>10.3f}\n",
                          solid::to_string(m), t, 1e3 * ts, 1e3 * tc, 1e3 * (ts + tc), 1e3 * ref,
-                         ratio);
+                         1e3 * copy, ratio, (ts + tc) / copy);
     }
   }
   out << fmt::format(
-      "target (RK4 substrate + shell <= 1.5 x reference at every thread count): {}\n",
+      "target (RK4 substrate + shell <= 1.5 x the fluid step at every thread count): {}\n",
       met ? "met" : "NOT met");
   if (substrate.find_non_finite() >= 0 || shell.find_non_finite() >= 0) {
     out << "error: non-finite state after the benchmark\n";
@@ -118,3 +140,16 @@ int run_solids_benchmark(const std::vector<std::string>& args, std::ostream& out
 }
 
 } // namespace capsim::bench
+
+namespace capsim::modules {
+
+void register_solids_bench(Registry& registry) {
+  registry.add_benchmark({"solids",
+                          "time per solid step (paper substrate + shell, RK4/Verlet, 1-2 threads) "
+                          "vs the D3Q19 fluid step of the paper's box (and a streaming copy)",
+                          [](const std::vector<std::string>& args, std::ostream& out) {
+                            return bench::run_solids_benchmark(args, out);
+                          }});
+}
+
+} // namespace capsim::modules

@@ -1,6 +1,6 @@
 // capsim_bench_solids: the "solids" benchmark as a standalone program (no driver needed).
-//   build-lsm/modules/lsm_substrate/tools/capsim_bench_solids [--reps N] [--threads 1,2]
-#include "bench_solids.hpp"
+//   build/modules/lsm_substrate/capsim_bench_solids [--reps N] [--threads 1,2]
+#include <capsim/bench/solids.hpp>
 
 #include <iostream>
 #include <string>
