@@ -27,8 +27,8 @@ TEST_CASE("the builtin list registers every module compiled in", "[registry]") {
   Registry r;
   register_builtin_modules(r);
   const auto folders = builtin_module_folders();
-  // Every compiled-in module registers at least one entry.
-  CHECK(r.list().size() >= folders.size());
+  // Every compiled-in module folder registers at least one module or benchmark.
+  CHECK(r.list().size() + r.benchmarks().size() >= folders.size());
   for (const auto& e : r.list()) {
     CHECK(!e.summary.empty());
     for (const auto& p : e.schema->specs()) {
