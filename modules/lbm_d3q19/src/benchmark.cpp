@@ -1,14 +1,21 @@
 // benchmark.cpp -- `capsim bench lbm`: D3Q19 update rate against a copy kernel.
 //
-// For each grid and thread count the same process measures
+// For each grid and thread count the same process measures, interleaved repetition by
+// repetition (so that a load change on a shared machine hits all of them alike):
 //   (a) a full fluid step (apply_boundaries + collide_stream) of the paper's shear cell
-//       (walls on, top wall moving), and
-//   (b) a pure copy over the same two-lattice layout: 19 streams read at the pull offsets and
-//       19 streams written, per interior cell, with the same (z, y) row split and threads.
-// (b) moves the same population volume as (a) with no arithmetic, so MLUPS(a)/MLUPS(b) says
-// how close the kernel is to the memory-bandwidth bound (the fluid additionally writes the 4
-// macroscopic fields, about 10% more traffic). Each number is the median of several
-// repetitions; the machine may be shared, so medians, not best times, are reported.
+//       (walls on, top wall moving), nobody reading the fields: the update moves 19 + 19
+//       doubles per cell and the fields are left to be computed on demand;
+//   (b) the same with fields() read after every step (as the coupling does), so the update
+//       also writes rho, ux, uy, uz: 19 + 23 doubles per cell;
+//   (c) a pure copy over the same two-lattice layout: 19 streams read at the pull offsets and
+//       19 streams written, per interior cell, with the same (z, y) row split and threads,
+//       in two versions: plain (a vectorised loop, hardware prefetch only) and with the
+//       kernel's software prefetching (same chunking and distances).
+// (c) moves the same population volume as (a) with no arithmetic; the reference copy rate is
+// the faster of its two versions, so (a)/(c) says how close the kernel is to the
+// memory-bandwidth bound. Each rate is the median of several repetitions; each ratio is the
+// median of the per-repetition ratios (fluid block and copy block of the same repetition run
+// back to back). The machine may be shared, so medians, not best times, are reported.
 #include <capsim/fluid/lbm_d3q19.hpp>
 
 #include "d3q19_kernel.hpp"
@@ -17,6 +24,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <ostream>
 #include <string>
@@ -61,9 +69,54 @@ void copy_step(const double* src, double* dst, std::size_t block, int nx, int ny
     }
 }
 
+// The copy with the kernel's software prefetching: chunks of 8 cells, the 19 source lines
+// k::kPrefetchRead doubles ahead and the 19 destination lines k::kPrefetchWrite ahead.
+void copy_step_prefetch(const double* src, double* dst, std::size_t block, int nx, int ny,
+                        int nz, int threads) {
+  const int px = nx + 2, py = ny + 2;
+  std::ptrdiff_t off[k::Q];
+  for (int q = 0; q < k::Q; ++q)
+    off[q] = k::C[q][0] + std::ptrdiff_t(px) * (k::C[q][1] + std::ptrdiff_t(py) * k::C[q][2]);
+#define CAPSIM_LBM_ALL_Q(X)                                                                        \
+  X(0) X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11) X(12) X(13) X(14) X(15) X(16)     \
+      X(17) X(18)
+#define CAPSIM_LBM_PTR(q)                                                                          \
+  const double* const s##q = src + q * block + i0 - off[q];                                        \
+  double* const d##q = dst + q * block + i0;
+#define CAPSIM_LBM_COPY(q) d##q[x] = s##q[x];
+#define CAPSIM_LBM_PREFETCH(q)                                                                     \
+  k::prefetch_ahead<false>(s##q + x0, k::kPrefetchRead);                                           \
+  k::prefetch_ahead<true>(d##q + x0, k::kPrefetchWrite);
+#pragma omp parallel for collapse(2) schedule(static) num_threads(threads) if (threads > 1)
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y) {
+      const std::size_t i0 =
+          std::size_t(1) + std::size_t(px) * (std::size_t(y + 1) + std::size_t(py) * (z + 1));
+      CAPSIM_LBM_ALL_Q(CAPSIM_LBM_PTR)
+      int x0 = 0;
+      for (; x0 + 8 <= nx; x0 += 8) {
+        CAPSIM_LBM_ALL_Q(CAPSIM_LBM_PREFETCH)
+#pragma GCC ivdep
+        for (int x = x0; x < x0 + 8; ++x) {
+          CAPSIM_LBM_ALL_Q(CAPSIM_LBM_COPY)
+        }
+      }
+#pragma GCC ivdep
+      for (int x = x0; x < nx; ++x) {
+        CAPSIM_LBM_ALL_Q(CAPSIM_LBM_COPY)
+      }
+    }
+#undef CAPSIM_LBM_PREFETCH
+#undef CAPSIM_LBM_COPY
+#undef CAPSIM_LBM_PTR
+#undef CAPSIM_LBM_ALL_Q
+}
+
 struct Case {
   int nx, ny, nz, threads;
-  double mlups = 0, copy_mlups = 0;
+  double mlups = 0, fields_mlups = 0, copy_plain = 0, copy_prefetch = 0;
+  double ratio = 0, fields_ratio = 0; // medians of per-repetition ratios
+  double copy() const { return std::max(copy_plain, copy_prefetch); }
 };
 
 bool parse_int(const std::string& s, int& v) {
@@ -106,8 +159,10 @@ int run_benchmark(const std::vector<std::string>& args, std::ostream& out) {
     const int steps = steps_override
                           ? steps_override
                           : std::max(2, int((quick ? 1.5e6 : 7.5e6) / cells));
-    LbmD3Q19 fluid(LbmD3Q19Params{.nx = nx, .ny = ny, .nz = nz, .tau = 1.0,
-                                  .top_wall_velocity = 1e-4});
+    const LbmD3Q19Params params{.nx = nx, .ny = ny, .nz = nz, .tau = 1.0,
+                                .top_wall_velocity = 1e-4};
+    LbmD3Q19 fluid(params);        // (a) nobody reads the fields
+    LbmD3Q19 fluid_read(params);   // (b) fields() after every step
     const std::size_t block = k::padded_block(nx, ny, nz);
     std::vector<double> a(std::size_t(k::Q) * block, 1.0), b(std::size_t(k::Q) * block, 0.0);
     for (; ci < cases.size() && cases[ci].nx == nx && cases[ci].ny == ny && cases[ci].nz == nz;
@@ -115,12 +170,20 @@ int run_benchmark(const std::vector<std::string>& args, std::ostream& out) {
       Case& c = cases[ci];
       StepInfo info;
       info.threads = c.threads;
-      std::vector<double> t_fluid, t_copy;
+      double checksum = 0; // keeps the field reads observable
+      std::vector<double> t_fluid, t_read, t_copy, t_copy_pf;
       for (int w = 0; w < 2; ++w) { // warm-up: page faults, thread pool
         fluid.apply_boundaries(info, nullptr);
         fluid.collide_stream(info);
+        fluid_read.apply_boundaries(info, nullptr);
+        fluid_read.collide_stream(info);
+        checksum += fluid_read.fields().ux[0];
         copy_step(a.data(), b.data(), block, nx, ny, nz, c.threads);
+        copy_step_prefetch(a.data(), b.data(), block, nx, ny, nz, c.threads);
       }
+      auto seconds = [](Clock::time_point t0, Clock::time_point t1) {
+        return std::chrono::duration<double>(t1 - t0).count();
+      };
       for (int r = 0; r < reps; ++r) {
         auto t0 = Clock::now();
         for (int s = 0; s < steps; ++s) {
@@ -129,18 +192,46 @@ int run_benchmark(const std::vector<std::string>& args, std::ostream& out) {
           fluid.collide_stream(info);
         }
         auto t1 = Clock::now();
+        for (int s = 0; s < steps; ++s) {
+          info.step = s;
+          fluid_read.apply_boundaries(info, nullptr);
+          fluid_read.collide_stream(info);
+          checksum += fluid_read.fields().ux[0];
+        }
+        auto t2 = Clock::now();
         double* src = a.data();
         double* dst = b.data();
         for (int s = 0; s < steps; ++s) {
           copy_step(src, dst, block, nx, ny, nz, c.threads);
           std::swap(src, dst);
         }
-        auto t2 = Clock::now();
-        t_fluid.push_back(std::chrono::duration<double>(t1 - t0).count());
-        t_copy.push_back(std::chrono::duration<double>(t2 - t1).count());
+        auto t3 = Clock::now();
+        for (int s = 0; s < steps; ++s) {
+          copy_step_prefetch(src, dst, block, nx, ny, nz, c.threads);
+          std::swap(src, dst);
+        }
+        auto t4 = Clock::now();
+        t_fluid.push_back(seconds(t0, t1));
+        t_read.push_back(seconds(t1, t2));
+        t_copy.push_back(seconds(t2, t3));
+        t_copy_pf.push_back(seconds(t3, t4));
       }
+      if (!std::isfinite(checksum)) out << "# warning: non-finite fields\n";
       c.mlups = cells * steps / median(t_fluid) / 1e6;
-      c.copy_mlups = cells * steps / median(t_copy) / 1e6;
+      c.fields_mlups = cells * steps / median(t_read) / 1e6;
+      c.copy_plain = cells * steps / median(t_copy) / 1e6;
+      c.copy_prefetch = cells * steps / median(t_copy_pf) / 1e6;
+      // Ratios from the repetitions in pairs (each fluid block against the reference copy
+      // block run right after it), median over the repetitions: a load change between
+      // repetitions then cancels instead of skewing one side.
+      const std::vector<double>& t_ref = c.copy_prefetch > c.copy_plain ? t_copy_pf : t_copy;
+      std::vector<double> q_fluid, q_read;
+      for (int r = 0; r < reps; ++r) {
+        q_fluid.push_back(t_ref[std::size_t(r)] / t_fluid[std::size_t(r)]);
+        q_read.push_back(t_ref[std::size_t(r)] / t_read[std::size_t(r)]);
+      }
+      c.ratio = median(q_fluid);
+      c.fields_ratio = median(q_read);
     }
   }
 
@@ -152,21 +243,28 @@ int run_benchmark(const std::vector<std::string>& args, std::ostream& out) {
       out << (i ? ", " : "")
           << fmt::format("{{\"nx\": {}, \"ny\": {}, \"nz\": {}, \"precision\": \"double\", "
                          "\"threads\": {}, \"mlups\": {:.3f}, \"copy_mlups\": {:.3f}, "
-                         "\"ratio\": {:.3f}}}",
-                         c.nx, c.ny, c.nz, c.threads, c.mlups, c.copy_mlups,
-                         c.mlups / c.copy_mlups);
+                         "\"ratio\": {:.3f}, \"fields_each_step_mlups\": {:.3f}, "
+                         "\"fields_each_step_ratio\": {:.3f}, \"copy_plain_mlups\": {:.3f}, "
+                         "\"copy_prefetch_mlups\": {:.3f}}}",
+                         c.nx, c.ny, c.nz, c.threads, c.mlups, c.copy(), c.ratio,
+                         c.fields_mlups, c.fields_ratio, c.copy_plain, c.copy_prefetch);
     }
     out << "]}\n";
   } else {
     out << fmt::format("# lbm_d3q19: full step (boundaries + collide/stream) vs copy of 19+19 "
                        "doubles/cell; medians of {} repetitions\n",
                        reps);
-    out << fmt::format("{:>12} {:>9} {:>7} {:>9} {:>11} {:>6}\n", "size", "precision", "threads",
-                       "MLUPS", "copy_MLUPS", "ratio");
+    out << "# MLUPS: fields not read; +fields: fields() after every step; copy_MLUPS: the faster\n"
+           "# of copy_plain (hardware prefetch) and copy_pf (the kernel's software prefetch);\n"
+           "# ratio: median over repetitions of copy time / fluid time, each pair run back to back\n";
+    out << fmt::format("{:>12} {:>9} {:>7} {:>9} {:>11} {:>6} {:>9} {:>6} {:>10} {:>9}\n", "size",
+                       "precision", "threads", "MLUPS", "copy_MLUPS", "ratio", "+fields", "ratio",
+                       "copy_plain", "copy_pf");
     for (const Case& c : cases)
-      out << fmt::format("{:>12} {:>9} {:>7} {:>9.2f} {:>11.2f} {:>6.3f}\n",
-                         fmt::format("{}x{}x{}", c.nx, c.ny, c.nz), "double", c.threads, c.mlups,
-                         c.copy_mlups, c.mlups / c.copy_mlups);
+      out << fmt::format(
+          "{:>12} {:>9} {:>7} {:>9.2f} {:>11.2f} {:>6.3f} {:>9.2f} {:>6.3f} {:>10.2f} {:>9.2f}\n",
+          fmt::format("{}x{}x{}", c.nx, c.ny, c.nz), "double", c.threads, c.mlups, c.copy(),
+          c.ratio, c.fields_mlups, c.fields_ratio, c.copy_plain, c.copy_prefetch);
   }
   return 0;
 }

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <utility>
 
 namespace capsim::lbm::d3q19 {
@@ -32,6 +33,23 @@ inline std::size_t padded_block(int nx, int ny, int nz) {
   const std::size_t cells = std::size_t(nx + 2) * std::size_t(ny + 2) * std::size_t(nz + 2);
   return (cells + 7) / 8 * 8 + 8;
 }
+
+/// Software prefetch of the cache line `ahead` doubles past p, for reading (kWrite false) or
+/// for writing (kWrite true: the line is fetched for ownership before the stores reach it).
+/// The address is formed as an integer: it may lie past the end of the array near the last
+/// row, which a prefetch tolerates but pointer arithmetic would not.
+template <bool kWrite>
+[[gnu::always_inline]] inline void prefetch_ahead(const double* p, std::ptrdiff_t ahead) {
+  const auto a = reinterpret_cast<std::uintptr_t>(p) +
+                 static_cast<std::uintptr_t>(ahead * std::ptrdiff_t(sizeof(double)));
+  __builtin_prefetch(reinterpret_cast<const void*>(a), kWrite ? 1 : 0, 3);
+}
+
+/// Prefetch distances of the streaming loops, in doubles ahead of the current 8-cell chunk:
+/// 4 lines for the 19 source streams, 2 lines for the 19 destination streams. Measured at
+/// 128^3 (docs/performance/lbm.md): without them the hardware prefetchers do not keep 38
+/// streams fed and the update runs at about half the copy rate.
+inline constexpr int kPrefetchRead = 32, kPrefetchWrite = 16;
 
 template <int a> [[gnu::always_inline]] inline double signed_term(double v) {
   static_assert(a == 1 || a == -1);
@@ -84,12 +102,11 @@ template <bool kForce, int p>
   o[p + 9] = om;
 }
 
-/// One BGK collision with Guo forcing: pre-collision f -> post-collision o, and the moments
-/// (rho, u) with u = (sum c f + F/2)/rho.
+/// The moments of one cell: rho = sum f, u = (sum c f + F/2)/rho. Shared by the collision and
+/// by the deferred field refresh (LbmD3Q19::refresh_fields), so both give the same bits.
 template <bool kForce>
-[[gnu::always_inline]] inline void collide(const double* f, double* o, const Relax& r,
-                                           double& rho_out, double& ux_out, double& uy_out,
-                                           double& uz_out) {
+[[gnu::always_inline]] inline void moments(const double* f, const Relax& r, double& rho_out,
+                                           double& ux_out, double& uy_out, double& uz_out) {
   // Written out so that no loop remains inside the vectorised cell loop.
   const double d1 = f[1] - f[10], d2 = f[2] - f[11], d3 = f[3] - f[12], d4 = f[4] - f[13],
                d5 = f[5] - f[14], d6 = f[6] - f[15], d7 = f[7] - f[16], d8 = f[8] - f[17],
@@ -107,7 +124,20 @@ template <bool kForce>
     jz += 0.5 * r.fz;
   }
   const double inv = 1.0 / rho;
-  const double ux = jx * inv, uy = jy * inv, uz = jz * inv;
+  rho_out = rho;
+  ux_out = jx * inv;
+  uy_out = jy * inv;
+  uz_out = jz * inv;
+}
+
+/// One BGK collision with Guo forcing: pre-collision f -> post-collision o, and the moments
+/// (rho, u) with u = (sum c f + F/2)/rho.
+template <bool kForce>
+[[gnu::always_inline]] inline void collide(const double* f, double* o, const Relax& r,
+                                           double& rho_out, double& ux_out, double& uy_out,
+                                           double& uz_out) {
+  double rho, ux, uy, uz;
+  moments<kForce>(f, r, rho, ux, uy, uz);
   const double usq15 = 1.5 * (ux * ux + uy * uy + uz * uz);
   const double uf = kForce ? (ux * r.fx + uy * r.fy + uz * r.fz) : 0.0;
   double o0 = f[0] + r.omega * (W0 * rho * (1.0 - usq15) - f[0]);

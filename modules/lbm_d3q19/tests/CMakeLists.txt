@@ -5,6 +5,8 @@ capsim_add_test(test_lbm_d3q19_unit SOURCES test_unit.cpp
   LIBS capsim::lbm_d3q19 LABELS unit)
 capsim_add_test(test_lbm_d3q19_alloc SOURCES test_alloc.cpp
   LIBS capsim::lbm_d3q19 LABELS unit)
+capsim_add_test(test_lbm_d3q19_fields SOURCES test_fields_cache.cpp
+  LIBS capsim::lbm_d3q19 LABELS unit)
 capsim_add_test(test_lbm_d3q19_validation SOURCES test_validation.cpp
   LIBS capsim::lbm_d3q19 LABELS validation)
 capsim_add_test(test_lbm_d3q19_long SOURCES test_long.cpp

@@ -68,3 +68,26 @@ TEST_CASE("A time step allocates nothing", "[lbm][unit][memory]") {
   CHECK(g_calls - c0 == 0);
   CHECK(f.find_non_finite() == -1);
 }
+
+TEST_CASE("Steps without field reads, and the on-demand field refresh, allocate nothing",
+          "[lbm][unit][memory]") {
+  LbmD3Q19 f(LbmD3Q19Params{.nx = 12, .ny = 10, .nz = 9, .top_wall_velocity = 1e-3});
+  StepInfo s;
+  s.threads = 2;
+  for (int n = 0; n < 3; ++n) { // warm-up: OpenMP thread pool
+    s.step = n;
+    f.apply_boundaries(s, nullptr);
+    f.collide_stream(s);
+    (void)f.fields();
+  }
+  const std::size_t c0 = g_calls;
+  double sum = 0;
+  for (int n = 3; n < 20; ++n) {
+    s.step = n;
+    f.apply_boundaries(s, nullptr);
+    f.collide_stream(s);
+    if (n % 5 == 0) sum += f.fields().ux[0]; // stale: recomputed here
+  }
+  CHECK(g_calls - c0 == 0);
+  CHECK(sum == sum);
+}

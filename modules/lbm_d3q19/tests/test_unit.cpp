@@ -201,6 +201,38 @@ TEST_CASE("A blown-up run is caught by find_non_finite within a bounded number o
   }
 }
 
+TEST_CASE("A runaway flow that stays finite is caught by the velocity limit", "[lbm][stability]") {
+  // Plane-parallel channel flow under a huge body force: every number stays finite (u grows to
+  // ~1e3), so only the velocity limit (default c_s) can stop it before it produces garbage.
+  LbmD3Q19 f(LbmD3Q19Params{.nx = 4, .ny = 4, .nz = 8, .tau = 0.51, .body_force = {0.05, 0, 0}});
+  CHECK(f.params().velocity_limit == Approx(1.0 / std::sqrt(3.0)));
+  StepInfo s;
+  int caught_at = -1;
+  double umax_seen = 0;
+  for (int n = 0; n < 2000 && caught_at < 0; ++n) {
+    s.step = n;
+    f.apply_boundaries(s, nullptr);
+    f.collide_stream(s);
+    const auto fl = f.fields();
+    for (std::size_t i = 0; i < fl.ux.size(); ++i) umax_seen = std::max(umax_seen, std::fabs(fl.ux[i]));
+    if (f.find_non_finite() >= 0) caught_at = n + 1;
+  }
+  REQUIRE(caught_at > 0);
+  // Caught in the step the limit was crossed: |u| had not run far beyond it.
+  CHECK(umax_seen < 1.0 / std::sqrt(3.0) + 0.06);
+  CHECK_THROWS_WITH(f.check_finite(caught_at), Catch::Contains("velocity_limit"));
+  // The limit is a parameter: a looser one lets the same flow run longer.
+  LbmD3Q19 g(LbmD3Q19Params{.nx = 4, .ny = 4, .nz = 8, .tau = 0.51, .body_force = {0.05, 0, 0},
+                            .velocity_limit = 0.9});
+  for (int n = 0; n < caught_at; ++n) {
+    s.step = n;
+    g.apply_boundaries(s, nullptr);
+    g.collide_stream(s);
+  }
+  CHECK(g.find_non_finite() == -1);
+  CHECK_THROWS_WITH(LbmD3Q19(LbmD3Q19Params{.velocity_limit = 0.0}), Catch::Contains("fluid.velocity_limit"));
+}
+
 TEST_CASE("NaN injected via reinitialise is found at once and after it spreads",
           "[lbm][stability]") {
   LbmD3Q19 f(LbmD3Q19Params{.nx = 6, .ny = 5, .nz = 7, .top_wall_velocity = 1e-3});

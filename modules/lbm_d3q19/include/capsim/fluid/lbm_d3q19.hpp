@@ -28,13 +28,16 @@
 //   bottom_wall, top_wall [bool]   flat walls on/off (both off: z periodic)
 //   body_force           [m dx/dt^2 per cell]  uniform force density F (vec3)
 //   mach_warning         [1]       report() warns when Ma exceeds this (default 0.1)
+//   velocity_limit       [dx/dt]   find_non_finite() flags cells with |u| above it (default c_s)
 //
 // YAML
 //   fluid: {model: lbm_d3q19, nx: 70, ny: 40, nz: 46, tau: 1.0, top_wall_velocity: 1.0e-4, top_wall_start_step: 150000}
 //
 // Implementation: pull (reversed-propagation) scheme, two lattices A/B swapped every step,
 // structure of arrays (19 q-major blocks of a padded grid with one ghost layer on every side),
-// double precision, OpenMP over (z, y) rows. See docs/modules/lbm_d3q19.md.
+// double precision, OpenMP over (z, y) rows, software prefetching. The fields are computed on
+// demand: collide_stream writes them only if they were read since the previous update, else
+// the next fields() recomputes them (one pass, same bits). See docs/modules/lbm_d3q19.md.
 //
 // References
 //   Qian, d'Humieres & Lallemand, Europhys. Lett. 17, 479 (1992)  (D3Q19 BGK).
@@ -71,6 +74,7 @@ struct LbmD3Q19Params {
   bool top_wall = true;
   Vec3 body_force{0.0, 0.0, 0.0};
   double mach_warning = 0.1;
+  double velocity_limit = 0.5773502691896258; ///< c_s: |u| above it stops the run
   std::string key_path = "fluid"; ///< prefix of ConfigError key paths
 
   /// Reads a ParamSet validated against LbmD3Q19::schema().
@@ -100,7 +104,7 @@ public:
   void collide_stream(const StepInfo& step) override;
 
   FluidFields fields() const override;
-  std::span<std::uint8_t> cell_flags() override { return flags_; }
+  std::span<std::uint8_t> cell_flags() override;
   void reinitialise(std::span<const std::int64_t> cells, std::span<const double> rho,
                     std::span<const double> ux, std::span<const double> uy,
                     std::span<const double> uz) override;
@@ -134,6 +138,11 @@ private:
   }
   void fill_periodic_halo(double* f, int threads) const;
   void apply_flat_wall(double* f, bool top, double uwx);
+  /// Brings the fields cache up to date (one pass over the last update's source lattice when
+  /// it is stale) and asks the next update to write the fields directly. Called by every
+  /// reader of the fields: fields(), observe(), find_non_finite(), reinitialise(), and by
+  /// cell_flags() (the refresh uses the flags of the last update).
+  void refresh_fields() const;
 
   LbmD3Q19Params params_;
   int nx_, ny_, nz_;
@@ -142,7 +151,14 @@ private:
   bool z_periodic_ = false;
   std::vector<double> f_[2];               // 19 q-major blocks each
   int cur_ = 0;                            // f_[cur_] holds post-collision populations
-  std::vector<double> rho_, ux_, uy_, uz_; // unpadded, linear index x + nx*(y + ny*z)
+  // Fields cache, unpadded, linear index x + nx*(y + ny*z). collide_stream writes it only when
+  // the fields were read since the previous update (fields_wanted_); otherwise it marks it
+  // stale and refresh_fields() recomputes it from f_[1 - cur_] (the source lattice of that
+  // update, untouched until the next one) with the same arithmetic: identical bits.
+  mutable std::vector<double> rho_, ux_, uy_, uz_;
+  mutable bool fields_stale_ = false;
+  mutable bool fields_wanted_ = false;
+  int refresh_threads_ = 1;                // thread count of the last update, for the refresh
   std::vector<std::uint8_t> flags_;        // unpadded
   std::array<Vec3, 2> wall_p_{};
 };
