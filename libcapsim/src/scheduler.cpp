@@ -179,8 +179,9 @@ void Scheduler::check_finite() {
       const auto f = sys_.fluid->fields();
       throw NumericalInstability(step_, "checks", std::string(sys_.fluid->model()),
                                  fmt::format("cell ({}, {}, {})", x, y, z), f.rho[std::size_t(c)],
-                                 "fluid density or velocity is NaN/Inf; reduce the driving "
-                                 "(wall velocity, body force) or raise tau");
+                                 "fluid state invalid (NaN/Inf, density <= 0 or velocity above the "
+                                 "lattice limit); reduce the driving (wall velocity, body force) "
+                                 "or raise tau");
     }
   }
   for (const auto* b : body_ptrs_) {

@@ -77,10 +77,12 @@ public:
   // --- time-step phases ------------------------------------------------------------------
   /// Moving bounce-back for the flat walls and for `links` (may be null); fills links->p*.
   virtual void apply_boundaries(const StepInfo& step, BoundaryLinks* links) = 0;
-  /// One collide-and-stream update; refreshes the macroscopic fields.
+  /// One collide-and-stream update (fields() then describe the new state).
   virtual void collide_stream(const StepInfo& step) = 0;
 
   // --- coupling points -------------------------------------------------------------------
+  /// Current macroscopic fields. The spans are valid until the next collide_stream(); fetch
+  /// them again after each step (a module may compute them lazily, on the first call).
   virtual FluidFields fields() const = 0;
   /// Writable flags: the coupling marks cells inside solid material as cell_solid.
   virtual std::span<std::uint8_t> cell_flags() = 0;
@@ -90,7 +92,8 @@ public:
                             std::span<const double> uz) = 0;
 
   // --- diagnostics -----------------------------------------------------------------------
-  /// Scans for NaN/Inf; returns the first bad cell index or -1.
+  /// Scans for an invalid state -- NaN/Inf, and whatever else the module knows to be garbage
+  /// (lbm_d3q19: density <= 0, |u| above velocity_limit); returns the first bad cell or -1.
   virtual std::int64_t find_non_finite() const = 0;
   /// Total mass and momentum of the fluid cells (for the ledger and conservation tests).
   virtual void totals(double& mass, double& px, double& py, double& pz) const = 0;

@@ -1,0 +1,1 @@
+bodies: [{name: a, model: lsm_shell}, {name: a, model: lsm_shell}]

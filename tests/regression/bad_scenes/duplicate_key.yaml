@@ -1,0 +1,2 @@
+run: {steps: 10}
+run: {steps: 20}

@@ -1,0 +1,1 @@
+flud: {model: lbm_d3q19}

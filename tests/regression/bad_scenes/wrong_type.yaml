@@ -1,0 +1,1 @@
+fluid: {model: lbm_d3q19, nx: eight}
