@@ -661,6 +661,18 @@ void BellAdhesion::drain_ruptures(std::vector<RuptureEvent> &out) {
   events_.clear();
 }
 
+void BellAdhesion::drain_events(EventTable &out) {
+  out.stream = "ruptures";
+  out.columns = {"step [dt]",  "dx [dx]",           "dy [dx]",          "r [dx]",
+                 "length [dx]", "capsule_node [1]", "substrate_node [1]"};
+  out.rows.clear();
+  out.rows.reserve(events_.size() * out.columns.size());
+  for (const RuptureEvent &e : events_)
+    out.rows.insert(out.rows.end(), {double(e.step), e.dx, e.dy, e.r, e.length, double(e.a_node),
+                                     double(e.b_node)});
+  events_.clear();
+}
+
 // ---------------------------------------------------------------------------------------
 // Reporting
 

@@ -176,6 +176,9 @@ public:
   /// its capacity. When more than rupture_buffer events pile up undrained, the newest are
   /// dropped and counted (ruptures_dropped).
   void drain_ruptures(std::vector<RuptureEvent> &out);
+  /// The Adhesion event interface: the same events as a table, stream "ruptures" (the output
+  /// layer writes them to <instance>.ruptures.csv: the data of the paper's Fig. 8).
+  void drain_events(EventTable &out) override;
   std::size_t buffered_ruptures() const { return events_.size(); }
 
   // --- counters --------------------------------------------------------------------------
