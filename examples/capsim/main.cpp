@@ -33,12 +33,16 @@ struct Args {
   bool quiet = false;
 };
 
-[[noreturn]] void usage_error(const std::string& msg) { throw capsim::ConfigError("command line", "", "see `capsim --help`", "", msg); }
+[[noreturn]] void usage_error(const std::string& msg) {
+  throw capsim::ConfigError("command line", "", "see `capsim --help`", "", msg);
+}
 
 void print_help() {
-  std::cout << "capsim " << capsim::version() << " -- elastic capsules in flow over compliant adhesive substrates\n\n"
+  std::cout << "capsim " << capsim::version()
+            << " -- elastic capsules in flow over compliant adhesive substrates\n\n"
                "usage:\n"
-               "  capsim run SCENE.yaml [--out DIR] [--set key.path=value ...] [--steps N] [--threads N] [--quiet]\n"
+               "  capsim run SCENE.yaml [--out DIR] [--set key.path=value ...] [--steps N] "
+               "[--threads N] [--quiet]\n"
                "  capsim check SCENE.yaml [--set key.path=value ...]\n"
                "  capsim modules [NAME]\n"
                "  capsim bench [NAME [ARGS...]]\n"
@@ -59,21 +63,33 @@ Args parse(int argc, char** argv) {
     auto number = [&](const std::string& v) {
       char* end = nullptr;
       const long long n = std::strtoll(v.c_str(), &end, 10);
-      if (!end || *end || n < 0) usage_error("option " + s + " needs a non-negative integer, got '" + v + "'");
+      if (!end || *end || n < 0)
+        usage_error("option " + s + " needs a non-negative integer, got '" + v + "'");
       return n;
     };
     if (a.command == "bench") {
-      if (a.name.empty() && s.rfind("--", 0) != 0) a.name = s;
-      else a.rest.push_back(s);
-    } else if (s == "--out") a.out = value();
-    else if (s == "--set") a.sets.push_back(value());
-    else if (s == "--steps") a.steps = number(value());
-    else if (s == "--threads") a.threads = number(value());
-    else if (s == "--quiet") a.quiet = true;
-    else if (s.rfind("--", 0) == 0) usage_error("unknown option " + s);
-    else if (a.command == "modules" && a.name.empty()) a.name = s;
-    else if (a.scene.empty()) a.scene = s;
-    else usage_error("unexpected argument '" + s + "'");
+      if (a.name.empty() && s.rfind("--", 0) != 0)
+        a.name = s;
+      else
+        a.rest.push_back(s);
+    } else if (s == "--out")
+      a.out = value();
+    else if (s == "--set")
+      a.sets.push_back(value());
+    else if (s == "--steps")
+      a.steps = number(value());
+    else if (s == "--threads")
+      a.threads = number(value());
+    else if (s == "--quiet")
+      a.quiet = true;
+    else if (s.rfind("--", 0) == 0)
+      usage_error("unknown option " + s);
+    else if (a.command == "modules" && a.name.empty())
+      a.name = s;
+    else if (a.scene.empty())
+      a.scene = s;
+    else
+      usage_error("unexpected argument '" + s + "'");
   }
   return a;
 }
@@ -87,15 +103,19 @@ void print_groups(const capsim::GroupReport& r) {
 }
 
 void print_units(const capsim::Units& u) {
-  std::cout << fmt::format("units: dx = {:.4g} m, dt = {:.4g} s, nu = {:.4g} m^2/s, rho = {:.4g} kg/m^3 (tau = {})\n",
-                           u.dx(), u.dt(), u.nu(), u.rho(), u.tau());
+  std::cout << fmt::format(
+      "units: dx = {:.4g} m, dt = {:.4g} s, nu = {:.4g} m^2/s, rho = {:.4g} kg/m^3 (tau = {})\n",
+      u.dx(), u.dt(), u.nu(), u.rho(), u.tau());
 }
 
 /// Progress line on a terminal: step, percent, steps/s, ETA. Quiet when stdout is not a tty.
 class Progress : public capsim::RunObserver {
 public:
   Progress(long long total, bool enabled) : total_(total), enabled_(enabled && ::isatty(1)) {}
-  void on_start(const capsim::Scheduler& s) override { first_ = s.completed_steps(); t0_ = last_ = clock::now(); }
+  void on_start(const capsim::Scheduler& s) override {
+    first_ = s.completed_steps();
+    t0_ = last_ = clock::now();
+  }
   void on_step(const capsim::Scheduler& s) override {
     if (!enabled_) return;
     const auto now = clock::now();
@@ -117,7 +137,9 @@ private:
     const double rate = el > 0 ? double(step - first_) / el : 0;
     const double eta = rate > 0 ? double(first_ + total_ - step) / rate : 0;
     std::cout << fmt::format("\rstep {:>10} / {}  {:5.1f}%  {:9.1f} steps/s  ETA {:7.1f} s ", step,
-                             first_ + total_, total_ ? 100.0 * double(step - first_) / double(total_) : 100.0, rate, eta)
+                             first_ + total_,
+                             total_ ? 100.0 * double(step - first_) / double(total_) : 100.0, rate,
+                             eta)
               << std::flush;
   }
   long long total_, first_ = 0;
@@ -129,11 +151,21 @@ private:
 class Observers : public capsim::RunObserver {
 public:
   explicit Observers(std::vector<capsim::RunObserver*> list) : list_(std::move(list)) {}
-  void on_start(const capsim::Scheduler& s) override { for (auto* o : list_) o->on_start(s); }
-  void on_step(const capsim::Scheduler& s) override { for (auto* o : list_) o->on_step(s); }
-  void on_finish(const capsim::Scheduler& s) override { for (auto* o : list_) o->on_finish(s); }
+  void on_start(const capsim::Scheduler& s) override {
+    for (auto* o : list_)
+      o->on_start(s);
+  }
+  void on_step(const capsim::Scheduler& s) override {
+    for (auto* o : list_)
+      o->on_step(s);
+  }
+  void on_finish(const capsim::Scheduler& s) override {
+    for (auto* o : list_)
+      o->on_finish(s);
+  }
   bool stop_requested() const override {
-    for (auto* o : list_) if (o->stop_requested()) return true;
+    for (auto* o : list_)
+      if (o->stop_requested()) return true;
     return false;
   }
 
@@ -151,21 +183,27 @@ capsim::Log stderr_log(bool quiet) {
 int cmd_modules(const capsim::Registry& reg, const Args& a) {
   if (a.name.empty()) {
     std::cout << fmt::format("{:<10} {:<16} {}\n", "kind", "name", "summary");
-    for (const auto& e : reg.list()) std::cout << fmt::format("{:<10} {:<16} {}\n", capsim::to_string(e.kind), e.name, e.summary);
+    for (const auto& e : reg.list())
+      std::cout << fmt::format("{:<10} {:<16} {}\n", capsim::to_string(e.kind), e.name, e.summary);
     return kExitOk;
   }
   const auto* e = reg.find(a.name);
   if (!e) {
     std::string valid;
-    for (const auto& x : reg.list()) valid += (valid.empty() ? "" : ", ") + x.name;
-    throw capsim::ConfigError("modules NAME", "'" + a.name + "'", "one of: " + valid, "", "unknown module");
+    for (const auto& x : reg.list())
+      valid += (valid.empty() ? "" : ", ") + x.name;
+    throw capsim::ConfigError("modules NAME", "'" + a.name + "'", "one of: " + valid, "",
+                              "unknown module");
   }
   std::cout << fmt::format("{} module '{}': {}\n", capsim::to_string(e->kind), e->name, e->summary);
   if (!e->doc.empty()) std::cout << "\n" << e->doc << "\n";
-  std::cout << fmt::format("\n{:<22} {:<8} {:<14} {:<28} {:<12} {}\n", "key", "type", "default", "allowed", "unit", "description");
+  std::cout << fmt::format("\n{:<22} {:<8} {:<14} {:<28} {:<12} {}\n", "key", "type", "default",
+                           "allowed", "unit", "description");
   for (const auto& p : e->schema->specs())
-    std::cout << fmt::format("{:<22} {:<8} {:<14} {:<28} {:<12} {}\n", p.key, capsim::to_string(p.type),
-                             p.required ? "(required)" : capsim::format_value(p.default_value), p.allowed(), p.unit, p.doc);
+    std::cout << fmt::format("{:<22} {:<8} {:<14} {:<28} {:<12} {}\n", p.key,
+                             capsim::to_string(p.type),
+                             p.required ? "(required)" : capsim::format_value(p.default_value),
+                             p.allowed(), p.unit, p.doc);
   return kExitOk;
 }
 
@@ -184,7 +222,8 @@ int cmd_check(const capsim::Registry& reg, const Args& a) {
   std::cout << "scene " << a.scene << ": valid\n";
   std::cout << fmt::format("modules: fluid {}, bodies {}, coupling {}, adhesion {}\n",
                            scene.fluid ? scene.fluid->model : "(none)", scene.bodies.size(),
-                           scene.coupling ? scene.coupling->model : "(none)", scene.adhesion.size());
+                           scene.coupling ? scene.coupling->model : "(none)",
+                           scene.adhesion.size());
   print_units(scene.make_units());
   std::cout << fmt::format("memory needed: {:.1f} MiB\n", double(bytes) / (1 << 20));
   // Groups need built modules; building allocates, which `check` reports but does not run.
@@ -219,21 +258,25 @@ int cmd_run(const capsim::Registry& reg, const Args& a) {
     throw;
   }
   if (!a.quiet) std::cout << "\n" << scheduler.timing_table();
-  std::cout << fmt::format("completed {} steps in {:.2f} s ({:.1f} MLUPS); outputs in {}/\n", scheduler.completed_steps(),
-                           scheduler.total_seconds(), scheduler.lattice_updates_per_second() * 1e-6, scene.output.dir);
+  std::cout << fmt::format("completed {} steps in {:.2f} s ({:.1f} MLUPS); outputs in {}/\n",
+                           scheduler.completed_steps(), scheduler.total_seconds(),
+                           scheduler.lattice_updates_per_second() * 1e-6, scene.output.dir);
   return kExitOk;
 }
 
 int cmd_bench(const capsim::Registry& reg, const Args& a) {
   if (a.name.empty()) {
-    for (const auto& b : reg.benchmarks()) std::cout << fmt::format("{:<12} {}\n", b.name, b.summary);
+    for (const auto& b : reg.benchmarks())
+      std::cout << fmt::format("{:<12} {}\n", b.name, b.summary);
     return kExitOk;
   }
   const auto* b = reg.benchmark(a.name);
   if (!b) {
     std::string valid;
-    for (const auto& x : reg.benchmarks()) valid += (valid.empty() ? "" : ", ") + x.name;
-    throw capsim::ConfigError("bench NAME", "'" + a.name + "'", "one of: " + valid, "", "unknown benchmark");
+    for (const auto& x : reg.benchmarks())
+      valid += (valid.empty() ? "" : ", ") + x.name;
+    throw capsim::ConfigError("bench NAME", "'" + a.name + "'", "one of: " + valid, "",
+                              "unknown benchmark");
   }
   return b->run(a.rest, std::cout);
 }
@@ -242,7 +285,8 @@ int cmd_bench(const capsim::Registry& reg, const Args& a) {
 
 int main(int argc, char** argv) {
   try {
-    if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" || std::string(argv[1]) == "help")) {
+    if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
+                      std::string(argv[1]) == "help")) {
       print_help();
       return kExitOk;
     }

@@ -8,7 +8,8 @@
 //   2. a Scene (here filled with designated initialisers and validated ParamSets),
 //   3. build_system + Scheduler::run, then reading the results through the Fluid interface.
 // Build it in-tree (target couette_example) or standalone against an installed capsim:
-//   cmake -S examples/couette -B build-couette -DCMAKE_PREFIX_PATH=<prefix> && cmake --build build-couette
+//   cmake -S examples/couette -B build-couette -DCMAKE_PREFIX_PATH=<prefix> && cmake --build
+//   build-couette
 #include <capsim/capsim.hpp>
 
 #include <cmath>
@@ -27,17 +28,16 @@ int main(int argc, char** argv) {
     const double V = 1e-3;
     capsim::Scene scene;
     scene.run.steps = steps;
-    scene.fluid = capsim::ModuleSpec{
-        .name = "fluid",
-        .model = "lbm_d3q19",
-        .key_path = "fluid",
-        .params = capsim::ParamSet::from(lbm.schema,
-                                         {{"nx", std::int64_t(4)},
-                                          {"ny", std::int64_t(4)},
-                                          {"nz", std::int64_t(16)},
-                                          {"tau", 0.8},
-                                          {"top_wall_velocity", V}},
-                                         "fluid")};
+    scene.fluid = capsim::ModuleSpec{.name = "fluid",
+                                     .model = "lbm_d3q19",
+                                     .key_path = "fluid",
+                                     .params = capsim::ParamSet::from(lbm.schema,
+                                                                      {{"nx", std::int64_t(4)},
+                                                                       {"ny", std::int64_t(4)},
+                                                                       {"nz", std::int64_t(16)},
+                                                                       {"tau", 0.8},
+                                                                       {"top_wall_velocity", V}},
+                                                                      "fluid")};
 
     // 3. Build only what the scene names (here: the fluid), then run.
     auto system = capsim::build_system(scene, registry, capsim::Log{});
@@ -53,9 +53,11 @@ int main(int argc, char** argv) {
       const double u = fields.ux[std::size_t(grid.index(0, 0, z))];
       max_err = std::fmax(max_err, std::fabs(u - exact) / V);
     }
-    std::printf("%s", fmt::format("Couette flow after {} steps: max |u - u_exact| / V = {:.3e} ({:.3f} s)\n",
-                                  steps, max_err, scheduler.total_seconds())
-                          .c_str());
+    std::printf(
+        "%s",
+        fmt::format("Couette flow after {} steps: max |u - u_exact| / V = {:.3e} ({:.3f} s)\n",
+                    steps, max_err, scheduler.total_seconds())
+            .c_str());
     // Converged long runs reach round-off; a short run is still relaxing.
     return max_err < 1e-2 ? 0 : 1;
   } catch (const capsim::Error& e) {

@@ -26,8 +26,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> scenes, sets;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--set" && i + 1 < argc) sets.push_back(argv[++i]);
-    else scenes.push_back(a);
+    if (a == "--set" && i + 1 < argc)
+      sets.push_back(argv[++i]);
+    else
+      scenes.push_back(a);
   }
   try {
     capsim::Registry registry;
@@ -43,8 +45,9 @@ int main(int argc, char** argv) {
       capsim::Scheduler scheduler(*system, scene.run);
       capsim::io::OutputWriter output(scene, scene.output.dir);
       scheduler.run(scene.run.steps, &output);
-      std::cout << fmt::format("{}: {} steps in {:.2f} s -> {}/\n", name, scheduler.completed_steps(),
-                               scheduler.total_seconds(), scene.output.dir);
+      std::cout << fmt::format("{}: {} steps in {:.2f} s -> {}/\n", name,
+                               scheduler.completed_steps(), scheduler.total_seconds(),
+                               scene.output.dir);
     }
     std::cout << fmt::format("plot: /usr/bin/python3 examples/pull_off/plot.py {}\n", out_dir);
     return 0;

@@ -30,7 +30,8 @@ public:
     a_ = &a;
     b_ = &b;
     fixed_b_ = 0;
-    for (auto f : b.nodes().fixed) fixed_b_ += f;
+    for (auto f : b.nodes().fixed)
+      fixed_b_ += f;
   }
   double load(std::int64_t step) const {
     return step < press_steps_ ? -press_ : rate_ * double(step - press_steps_);
@@ -39,7 +40,8 @@ public:
     last_ = load(s.step);
     auto& na = a_->nodes();
     const double per_node = last_ / double(na.size());
-    for (std::size_t i = 0; i < na.size(); ++i) na.fz[i] += per_node;
+    for (std::size_t i = 0; i < na.size(); ++i)
+      na.fz[i] += per_node;
     auto& nb = b_->nodes();
     if (fixed_b_ > 0) {
       const double reaction = -last_ / double(fixed_b_);
@@ -71,10 +73,12 @@ inline void register_ramp_pull(capsim::Registry& registry) {
       .integer("press_steps", 2000, 0, 1'000'000'000, "dt", "steps of pressing before the ramp")
       .real("ramp_rate", 1e-7, 0, 1, "m*dx/dt^3", "growth of the total pulling force per step");
   info.create = [](const capsim::ParamSet& p, const capsim::BuildContext&) {
-    return std::make_unique<RampPull>(p.real("press_force"), p.integer("press_steps"), p.real("ramp_rate"));
+    return std::make_unique<RampPull>(p.real("press_force"), p.integer("press_steps"),
+                                      p.real("ramp_rate"));
   };
   info.memory_estimate = [](const capsim::ParamSet&) { return std::size_t(0); };
-  info.doc = "A user-defined model shipped with examples/pull_off as a template for third-party models.";
+  info.doc =
+      "A user-defined model shipped with examples/pull_off as a template for third-party models.";
   registry.add_adhesion(std::move(info));
 }
 

@@ -30,14 +30,16 @@ int main(int argc, char** argv) {
     capsim::io::OutputWriter output(scene, scene.output.dir);
     scheduler.run(scene.run.steps, &output);
     const auto& capsule = *system->bodies.front();
-    std::cout << fmt::format("soft_glue: {} steps, adhesion energy {:.4g}, capsule at z = {:.3f}; outputs in {}/\n",
-                             scheduler.completed_steps(), system->adhesion.front()->energy(),
-                             [&] {
-                               double z = 0;
-                               for (double v : capsule.nodes().z) z += v;
-                               return z / double(capsule.nodes().size());
-                             }(),
-                             scene.output.dir);
+    std::cout << fmt::format(
+        "soft_glue: {} steps, adhesion energy {:.4g}, capsule at z = {:.3f}; outputs in {}/\n",
+        scheduler.completed_steps(), system->adhesion.front()->energy(),
+        [&] {
+          double z = 0;
+          for (double v : capsule.nodes().z)
+            z += v;
+          return z / double(capsule.nodes().size());
+        }(),
+        scene.output.dir);
     return 0;
   } catch (const capsim::ConfigError& e) {
     std::cerr << "user_adhesion: error in input: " << e.what() << "\n";

@@ -8,7 +8,8 @@
 // U and the force -dU/dr are continuous everywhere, and both vanish at the cut-off r_c.
 // Parameters: eps [m dx^2/dt^2] well depth, r_m [dx] position of the minimum, r_c [dx] cut-off.
 //
-// YAML:  adhesion: [{model: soft_glue, between: [capsule, substrate], eps: 1e-6, r_m: 1.0, r_c: 2.0}]
+// YAML:  adhesion: [{model: soft_glue, between: [capsule, substrate], eps: 1e-6, r_m: 1.0,
+// r_c: 2.0}]
 //
 // How it is built (what to copy):
 //  - the pair loop uses capsim's cell list (capsim/adhesion/pair_search.hpp), never all pairs;
@@ -65,18 +66,19 @@ public:
     pairs_ = 0;
     for (const std::int32_t i : ids_a) {
       const auto ia = std::size_t(i);
-      cells_.for_each_within(na.x[ia], na.y[ia], na.z[ia], [&](std::int32_t j, double dx, double dy, double dz, double r2) {
-        const double r = std::sqrt(r2);
-        if (r <= 0) return;
-        double u, f;
-        pot_.eval(r, u, f);
-        const double s = f / r; // force on A along (x_a - x_b)
-        const auto ib = std::size_t(ids_b[std::size_t(j)]);
-        na.fx[ia] += s * dx, na.fy[ia] += s * dy, na.fz[ia] += s * dz;
-        nb.fx[ib] -= s * dx, nb.fy[ib] -= s * dy, nb.fz[ib] -= s * dz;
-        energy_ += u;
-        ++pairs_;
-      });
+      cells_.for_each_within(na.x[ia], na.y[ia], na.z[ia],
+                             [&](std::int32_t j, double dx, double dy, double dz, double r2) {
+                               const double r = std::sqrt(r2);
+                               if (r <= 0) return;
+                               double u, f;
+                               pot_.eval(r, u, f);
+                               const double s = f / r; // force on A along (x_a - x_b)
+                               const auto ib = std::size_t(ids_b[std::size_t(j)]);
+                               na.fx[ia] += s * dx, na.fy[ia] += s * dy, na.fz[ia] += s * dz;
+                               nb.fx[ib] -= s * dx, nb.fy[ib] -= s * dy, nb.fz[ib] -= s * dz;
+                               energy_ += u;
+                               ++pairs_;
+                             });
     }
   }
   void apply_topology(const capsim::StepInfo&) override {} // no bonds: nothing to commit
@@ -111,7 +113,8 @@ inline void register_soft_glue(capsim::Registry& registry) {
     const SoftGluePotential pot{p.real("eps"), p.real("r_m"), p.real("r_c")};
     if (!(pot.r_c > pot.r_m))
       throw capsim::ConfigError(ctx.key_path + ".r_c", fmt::format("{}", pot.r_c),
-                                fmt::format("> r_m = {}", pot.r_m), "dx", "cut-off inside the well");
+                                fmt::format("> r_m = {}", pot.r_m), "dx",
+                                "cut-off inside the well");
     return std::make_unique<SoftGlue>(pot);
   };
   info.memory_estimate = [](const capsim::ParamSet&) { return std::size_t(1) << 16; };

@@ -19,12 +19,12 @@ std::string config_message(const std::string& key, const std::string& value,
 
 ConfigError::ConfigError(std::string key_path, std::string value, std::string allowed,
                          std::string unit, std::string message)
-    : Error(config_message(key_path, value, allowed, unit, message)), key_path_(std::move(key_path)),
-      value_(std::move(value)), allowed_(std::move(allowed)), unit_(std::move(unit)) {}
+    : Error(config_message(key_path, value, allowed, unit, message)),
+      key_path_(std::move(key_path)), value_(std::move(value)), allowed_(std::move(allowed)),
+      unit_(std::move(unit)) {}
 
-NumericalInstability::NumericalInstability(std::int64_t step, std::string phase,
-                                           std::string module, std::string location,
-                                           double value, std::string message)
+NumericalInstability::NumericalInstability(std::int64_t step, std::string phase, std::string module,
+                                           std::string location, double value, std::string message)
     : Error(fmt::format("numerical instability at step {} in phase '{}' of module '{}' at {}: "
                         "value {} ({})",
                         step, phase, module, location, value, message)),

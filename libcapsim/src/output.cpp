@@ -15,7 +15,8 @@ double now_s() {
 }
 } // namespace
 
-OutputWriter::OutputWriter(const Scene& scene, std::string dir) : scene_(scene), dir_(std::move(dir)) {}
+OutputWriter::OutputWriter(const Scene& scene, std::string dir)
+    : scene_(scene), dir_(std::move(dir)) {}
 
 void OutputWriter::observe_all(const System& sys, std::int64_t step, Observables& out) {
   out.clear();
@@ -62,7 +63,8 @@ void OutputWriter::on_step(const Scheduler& s) {
     write_row(s);
     write_events(s);
   }
-  if (scene_.output.snapshot_interval > 0 && n % scene_.output.snapshot_interval == 0) write_snapshot(s);
+  if (scene_.output.snapshot_interval > 0 && n % scene_.output.snapshot_interval == 0)
+    write_snapshot(s);
 }
 
 void OutputWriter::on_finish(const Scheduler& s) {
@@ -106,13 +108,15 @@ void OutputWriter::write_events(const Scheduler& s) {
       f.open(path, first_step_ > 0 ? std::ios::app : std::ios::trunc); // append on a continued run
       if (!f) throw IoError("cannot write '" + path + "'");
       std::string header;
-      for (std::size_t c = 0; c < t.columns.size(); ++c) header += (c ? "," : "") + t.columns[c];
+      for (std::size_t c = 0; c < t.columns.size(); ++c)
+        header += (c ? "," : "") + t.columns[c];
       f << header << '\n';
     }
     const std::size_t nc = t.columns.size();
     std::string block;
     for (std::size_t r = 0; r + nc <= t.rows.size(); r += nc) {
-      for (std::size_t c = 0; c < nc; ++c) block += fmt::format("{}{:.10g}", c ? "," : "", t.rows[r + c]);
+      for (std::size_t c = 0; c < nc; ++c)
+        block += fmt::format("{}{:.10g}", c ? "," : "", t.rows[r + c]);
       block += '\n';
     }
     f << block;
@@ -146,11 +150,14 @@ void OutputWriter::write_summary(const Scheduler& s, const std::string& status) 
   j["wall_time_s"] = now_s() - wall_start_;
   j["step_time_s"] = s.total_seconds();
   json phases = json::object();
-  for (int p = 0; p < phase_count; ++p) phases[to_string(Phase(p))] = s.phase_seconds()[std::size_t(p)];
+  for (int p = 0; p < phase_count; ++p)
+    phases[to_string(Phase(p))] = s.phase_seconds()[std::size_t(p)];
   j["phase_seconds"] = phases;
   j["mlups"] = s.lattice_updates_per_second() * 1e-6;
   j["memory_bytes"] = sys.memory_bytes();
-  j["units"] = {{"dx_m", sys.units.dx()}, {"dt_s", sys.units.dt()}, {"density_kg_m3", sys.units.rho()},
+  j["units"] = {{"dx_m", sys.units.dx()},
+                {"dt_s", sys.units.dt()},
+                {"density_kg_m3", sys.units.rho()},
                 {"viscosity_m2_s", sys.units.nu()}};
   json groups = json::object();
   const GroupReport report = collect_groups(sys);

@@ -24,7 +24,9 @@ std::string format_value(const ParamValue& v) {
     std::string operator()(std::int64_t i) const { return fmt::format("{}", i); }
     std::string operator()(double d) const { return fmt::format("{}", d); }
     std::string operator()(const std::string& s) const { return "'" + s + "'"; }
-    std::string operator()(const Vec3& a) const { return fmt::format("[{}, {}, {}]", a[0], a[1], a[2]); }
+    std::string operator()(const Vec3& a) const {
+      return fmt::format("[{}, {}, {}]", a[0], a[1], a[2]);
+    }
   };
   return std::visit(V{}, v);
 }
@@ -36,7 +38,8 @@ std::string bound(double v) {
 }
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t j = 0; j <= b.size(); ++j)
+    prev[j] = j;
   for (std::size_t i = 1; i <= a.size(); ++i) {
     cur[0] = i;
     for (std::size_t j = 1; j <= b.size(); ++j) {
@@ -58,16 +61,19 @@ std::string ParamSpec::allowed() const {
   case ParamType::String: {
     if (choices.empty()) return "any string";
     std::string s = "one of: ";
-    for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", " : "") + choices[i];
+    for (std::size_t i = 0; i < choices.size(); ++i)
+      s += (i ? ", " : "") + choices[i];
     return s;
   }
   case ParamType::Int:
   case ParamType::Real:
   case ParamType::Vec3: {
-    std::string s = (type == ParamType::Int ? "integer in " : (type == ParamType::Vec3 ? "3 reals in " : ""));
+    std::string s =
+        (type == ParamType::Int ? "integer in " : (type == ParamType::Vec3 ? "3 reals in " : ""));
     s += fmt::format("{}{}, {}{}", (min_exclusive || std::isinf(min)) ? "(" : "[", bound(min),
                      bound(max), (max_exclusive || std::isinf(max)) ? ")" : "]");
-    if (std::isinf(min) && std::isinf(max)) s = type == ParamType::Int ? "any integer" : "any finite real";
+    if (std::isinf(min) && std::isinf(max))
+      s = type == ParamType::Int ? "any integer" : "any finite real";
     return s;
   }
   }
@@ -75,7 +81,8 @@ std::string ParamSpec::allowed() const {
 }
 
 Schema::Schema(std::initializer_list<ParamSpec> specs) {
-  for (const auto& s : specs) add(s);
+  for (const auto& s : specs)
+    add(s);
 }
 Schema& Schema::add(ParamSpec spec) {
   CAPSIM_CHECK(find(spec.key) == nullptr, "duplicate parameter key in schema: " + spec.key);
@@ -175,7 +182,8 @@ ParamValue validate_value(const ParamSpec& spec, ParamValue value, const std::st
   };
   switch (spec.type) {
   case ParamType::Bool:
-    if (!std::holds_alternative<bool>(value)) return fail(fmt::format("expected {}", to_string(spec.type)));
+    if (!std::holds_alternative<bool>(value))
+      return fail(fmt::format("expected {}", to_string(spec.type)));
     return value;
   case ParamType::Int:
     if (const auto* d = std::get_if<double>(&value)) {
@@ -192,14 +200,14 @@ ParamValue validate_value(const ParamSpec& spec, ParamValue value, const std::st
     return value;
   case ParamType::String:
     if (!std::holds_alternative<std::string>(value)) return fail("expected a string");
-    if (!spec.choices.empty() &&
-        std::find(spec.choices.begin(), spec.choices.end(), std::get<std::string>(value)) ==
-            spec.choices.end())
+    if (!spec.choices.empty() && std::find(spec.choices.begin(), spec.choices.end(),
+                                           std::get<std::string>(value)) == spec.choices.end())
       return fail("not one of the allowed values");
     return value;
   case ParamType::Vec3:
     if (!std::holds_alternative<Vec3>(value)) return fail("expected a list of 3 numbers");
-    for (double c : std::get<Vec3>(value)) check_range(c);
+    for (double c : std::get<Vec3>(value))
+      check_range(c);
     return value;
   }
   return value;

@@ -28,7 +28,8 @@ const typename Map::mapped_type& lookup(const Map& m, const std::string& name, M
   auto it = m.find(name);
   if (it != m.end()) return it->second;
   std::string valid;
-  for (const auto& [k, v] : m) valid += (valid.empty() ? "" : ", ") + k;
+  for (const auto& [k, v] : m)
+    valid += (valid.empty() ? "" : ", ") + k;
   if (valid.empty()) valid = fmt::format("(none: no {} module is built in)", to_string(kind));
   throw ConfigError(key_path, "'" + name + "'", "one of: " + valid, "",
                     fmt::format("unknown {} module", to_string(kind)));
@@ -74,20 +75,26 @@ const BenchmarkInfo* Registry::benchmark(const std::string& name) const {
   return nullptr;
 }
 
-const ModuleInfo<Fluid>& Registry::fluid(const std::string& name, const std::string& key_path) const {
+const ModuleInfo<Fluid>& Registry::fluid(const std::string& name,
+                                         const std::string& key_path) const {
   return lookup(fluids_, name, ModuleKind::Fluid, key_path);
 }
-const ModuleInfo<ElasticBody>& Registry::body(const std::string& name, const std::string& key_path) const {
+const ModuleInfo<ElasticBody>& Registry::body(const std::string& name,
+                                              const std::string& key_path) const {
   return lookup(bodies_, name, ModuleKind::Body, key_path);
 }
-const ModuleInfo<Coupling>& Registry::coupling(const std::string& name, const std::string& key_path) const {
+const ModuleInfo<Coupling>& Registry::coupling(const std::string& name,
+                                               const std::string& key_path) const {
   return lookup(couplings_, name, ModuleKind::Coupling, key_path);
 }
-const ModuleInfo<Adhesion>& Registry::adhesion(const std::string& name, const std::string& key_path) const {
+const ModuleInfo<Adhesion>& Registry::adhesion(const std::string& name,
+                                               const std::string& key_path) const {
   return lookup(adhesions_, name, ModuleKind::Adhesion, key_path);
 }
 
-std::vector<Registry::Entry> Registry::list() const { return order_; }
+std::vector<Registry::Entry> Registry::list() const {
+  return order_;
+}
 const Registry::Entry* Registry::find(const std::string& name) const {
   for (const auto& e : order_)
     if (e.name == name) return &e;

@@ -43,7 +43,8 @@ const Schema& UnitsConfig::schema() {
   static const Schema s = [] {
     Schema x;
     x.real("dx", 0.8e-6, 0, 1, "m", "lattice spacing in physical units (paper: 0.8 um)", true);
-    x.real("viscosity", 1.0e-6, 0, 1, "m^2/s", "kinematic viscosity of the fluid (water: 1e-6)", true);
+    x.real("viscosity", 1.0e-6, 0, 1, "m^2/s", "kinematic viscosity of the fluid (water: 1e-6)",
+           true);
     x.real("density", 1000.0, 0, 1e5, "kg/m^3", "fluid density (water: 1000)", true);
     x.real("tau", 1.0, 0.5, 1e6, "dt",
            "BGK relaxation time that sets dt when the scene has no fluid (the fluid's tau wins)",
@@ -82,8 +83,8 @@ Units Scene::make_units() const {
 
 namespace {
 
-const std::vector<std::string> kTopLevel = {"run",      "units",    "output", "fluid",
-                                            "bodies",   "coupling", "adhesion"};
+const std::vector<std::string> kTopLevel = {"run",    "units",    "output",  "fluid",
+                                            "bodies", "coupling", "adhesion"};
 
 std::string describe(const YAML::Node& n) {
   switch (n.Type()) {
@@ -97,7 +98,8 @@ std::string describe(const YAML::Node& n) {
 
 std::string suggest_in(const std::string& key, const std::vector<std::string>& keys) {
   Schema s;
-  for (const auto& k : keys) s.text(k, "", "");
+  for (const auto& k : keys)
+    s.text(k, "", "");
   return s.suggest(key);
 }
 
@@ -105,15 +107,16 @@ std::string suggest_in(const std::string& key, const std::vector<std::string>& k
                               const std::vector<std::string>& valid) {
   const std::string s = suggest_in(key, valid);
   std::string list;
-  for (const auto& k : valid) list += (list.empty() ? "" : ", ") + k;
+  for (const auto& k : valid)
+    list += (list.empty() ? "" : ", ") + k;
   throw ConfigError(path.empty() ? key : path + "." + key, "", "one of: " + list, "",
                     s.empty() ? "unknown key" : "unknown key; did you mean '" + s + "'?");
 }
 
 void check_depth(const YAML::Node& n, int depth, int max_depth, const std::string& path) {
   if (depth > max_depth)
-    throw ConfigError(path.empty() ? "(scene)" : path, "", fmt::format("at most {} levels", max_depth),
-                      "", "YAML nested too deeply");
+    throw ConfigError(path.empty() ? "(scene)" : path, "",
+                      fmt::format("at most {} levels", max_depth), "", "YAML nested too deeply");
   if (n.IsMap()) {
     std::set<std::string> seen;
     for (const auto& kv : n) {
@@ -127,13 +130,15 @@ void check_depth(const YAML::Node& n, int depth, int max_depth, const std::strin
     }
   } else if (n.IsSequence()) {
     std::size_t i = 0;
-    for (const auto& item : n) check_depth(item, depth + 1, max_depth, fmt::format("{}[{}]", path, i++));
+    for (const auto& item : n)
+      check_depth(item, depth + 1, max_depth, fmt::format("{}[{}]", path, i++));
   }
 }
 
 ParamValue to_value(const ParamSpec& spec, const YAML::Node& n, const std::string& key) {
   auto type_error = [&](const char* expected) -> ParamValue {
-    throw ConfigError(key, describe(n), spec.allowed(), spec.unit, std::string("expected ") + expected);
+    throw ConfigError(key, describe(n), spec.allowed(), spec.unit,
+                      std::string("expected ") + expected);
   };
   auto as_double = [&](const YAML::Node& s, double& out) {
     if (!s.IsScalar()) return false;
@@ -190,14 +195,16 @@ ParamSet parse_params(const YAML::Node& n, const Schema& schema, const std::stri
                       const std::set<std::string>& skip = {}) {
   ParamSet p;
   if (n && !n.IsNull()) {
-    if (!n.IsMap()) throw ConfigError(path, describe(n), "a mapping of key: value", "", "wrong type");
+    if (!n.IsMap())
+      throw ConfigError(path, describe(n), "a mapping of key: value", "", "wrong type");
     for (const auto& kv : n) {
       const std::string k = kv.first.Scalar();
       if (skip.count(k)) continue;
       const ParamSpec* spec = schema.find(k);
       if (!spec) {
         std::vector<std::string> keys(skip.begin(), skip.end());
-        for (const auto& s : schema.specs()) keys.push_back(s.key);
+        for (const auto& s : schema.specs())
+          keys.push_back(s.key);
         unknown_key(path, k, keys);
       }
       p.set(*spec, to_value(*spec, kv.second, path + "." + k), path);
@@ -217,7 +224,8 @@ std::string required_text(const YAML::Node& n, const std::string& key, const std
 
 void check_identifier(const std::string& name, const std::string& key) {
   bool ok = !name.empty() && name.size() <= 64;
-  for (char c : name) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-');
+  for (char c : name)
+    ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-');
   if (!ok)
     throw ConfigError(key, "'" + name + "'", "1-64 characters of letters, digits, '_' and '-'", "",
                       "bad name");
@@ -233,7 +241,8 @@ void apply_override(YAML::Node& root, const std::string& text) {
   std::vector<std::string> parts;
   std::stringstream ss(path);
   for (std::string part; std::getline(ss, part, '.');) {
-    if (part.empty()) throw ConfigError("--set", "'" + text + "'", "key.path=value", "", "empty key in path");
+    if (part.empty())
+      throw ConfigError("--set", "'" + text + "'", "key.path=value", "", "empty key in path");
     parts.push_back(part);
   }
   YAML::Node parsed;
@@ -267,10 +276,13 @@ void apply_override(YAML::Node& root, const std::string& text) {
       if (!found)
         throw ConfigError(path, "", "an index or the name of a list item", "",
                           fmt::format("no list item '{}'", part));
-      if (last) throw ConfigError(path, "", "a key inside the list item", "", "cannot replace a whole list item");
+      if (last)
+        throw ConfigError(path, "", "a key inside the list item", "",
+                          "cannot replace a whole list item");
     } else {
       if (!cur.IsMap() && !cur.IsNull() && cur.IsDefined())
-        throw ConfigError(path, "", "a path through mappings", "", fmt::format("'{}' is not a mapping", part));
+        throw ConfigError(path, "", "a path through mappings", "",
+                          fmt::format("'{}' is not a mapping", part));
       if (last) {
         cur[part] = parsed;
         return;
@@ -282,17 +294,20 @@ void apply_override(YAML::Node& root, const std::string& text) {
   }
 }
 
-Scene from_yaml(YAML::Node root, const Registry& registry, const std::vector<std::string>& overrides,
-                const LoadLimits& limits) {
+Scene from_yaml(YAML::Node root, const Registry& registry,
+                const std::vector<std::string>& overrides, const LoadLimits& limits) {
   if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  if (!root.IsMap()) throw ConfigError("(scene)", describe(root), "a mapping of sections", "", "not a scene");
+  if (!root.IsMap())
+    throw ConfigError("(scene)", describe(root), "a mapping of sections", "", "not a scene");
   check_depth(root, 0, limits.max_depth, "");
-  for (const auto& o : overrides) apply_override(root, o);
+  for (const auto& o : overrides)
+    apply_override(root, o);
   check_depth(root, 0, limits.max_depth, "");
 
   for (const auto& kv : root) {
     const std::string k = kv.first.Scalar();
-    if (std::find(kTopLevel.begin(), kTopLevel.end(), k) == kTopLevel.end()) unknown_key("", k, kTopLevel);
+    if (std::find(kTopLevel.begin(), kTopLevel.end(), k) == kTopLevel.end())
+      unknown_key("", k, kTopLevel);
   }
   Scene scene;
   scene.run = RunConfig::from(parse_params(root["run"], RunConfig::schema(), "run"));
@@ -300,7 +315,8 @@ Scene from_yaml(YAML::Node root, const Registry& registry, const std::vector<std
   scene.output = OutputConfig::from(parse_params(root["output"], OutputConfig::schema(), "output"));
 
   if (const YAML::Node f = root["fluid"]; f && !f.IsNull()) {
-    if (!f.IsMap()) throw ConfigError("fluid", describe(f), "a mapping with 'model'", "", "wrong type");
+    if (!f.IsMap())
+      throw ConfigError("fluid", describe(f), "a mapping with 'model'", "", "wrong type");
     ModuleSpec m;
     m.name = "fluid";
     m.key_path = "fluid";
@@ -311,16 +327,20 @@ Scene from_yaml(YAML::Node root, const Registry& registry, const std::vector<std
   }
   std::set<std::string> body_names;
   if (const YAML::Node b = root["bodies"]; b && !b.IsNull()) {
-    if (!b.IsSequence()) throw ConfigError("bodies", describe(b), "a list of bodies", "", "wrong type");
+    if (!b.IsSequence())
+      throw ConfigError("bodies", describe(b), "a list of bodies", "", "wrong type");
     for (std::size_t i = 0; i < b.size(); ++i) {
       const std::string path = fmt::format("bodies[{}]", i);
-      if (!b[i].IsMap()) throw ConfigError(path, describe(b[i]), "a mapping with 'name' and 'model'", "", "wrong type");
+      if (!b[i].IsMap())
+        throw ConfigError(path, describe(b[i]), "a mapping with 'name' and 'model'", "",
+                          "wrong type");
       ModuleSpec m;
       m.key_path = path;
       m.name = required_text(b[i], "name", path);
       check_identifier(m.name, path + ".name");
       if (!body_names.insert(m.name).second)
-        throw ConfigError(path + ".name", "'" + m.name + "'", "a name not used by another body", "", "duplicate body name");
+        throw ConfigError(path + ".name", "'" + m.name + "'", "a name not used by another body", "",
+                          "duplicate body name");
       m.model = required_text(b[i], "model", path);
       const auto& info = registry.body(m.model, path + ".model");
       m.params = parse_params(b[i], info.schema, path, {"name", "model"});
@@ -328,21 +348,27 @@ Scene from_yaml(YAML::Node root, const Registry& registry, const std::vector<std
     }
   }
   if (const YAML::Node c = root["coupling"]; c && !c.IsNull()) {
-    if (!c.IsMap()) throw ConfigError("coupling", describe(c), "a mapping with 'model'", "", "wrong type");
+    if (!c.IsMap())
+      throw ConfigError("coupling", describe(c), "a mapping with 'model'", "", "wrong type");
     ModuleSpec m;
     m.name = "coupling";
     m.key_path = "coupling";
     m.model = required_text(c, "model", "coupling");
     const auto& info = registry.coupling(m.model, "coupling.model");
     m.params = parse_params(c, info.schema, "coupling", {"model"});
-    if (!scene.fluid) throw ConfigError("coupling", "", "a scene with a fluid section", "", "coupling needs a fluid");
+    if (!scene.fluid)
+      throw ConfigError("coupling", "", "a scene with a fluid section", "",
+                        "coupling needs a fluid");
     scene.coupling = std::move(m);
   }
   if (const YAML::Node a = root["adhesion"]; a && !a.IsNull()) {
-    if (!a.IsSequence()) throw ConfigError("adhesion", describe(a), "a list of adhesion models", "", "wrong type");
+    if (!a.IsSequence())
+      throw ConfigError("adhesion", describe(a), "a list of adhesion models", "", "wrong type");
     for (std::size_t i = 0; i < a.size(); ++i) {
       const std::string path = fmt::format("adhesion[{}]", i);
-      if (!a[i].IsMap()) throw ConfigError(path, describe(a[i]), "a mapping with 'model' and 'between'", "", "wrong type");
+      if (!a[i].IsMap())
+        throw ConfigError(path, describe(a[i]), "a mapping with 'model' and 'between'", "",
+                          "wrong type");
       AdhesionSpec m;
       m.key_path = path;
       m.name = a[i]["name"] ? required_text(a[i], "name", path) : fmt::format("adhesion{}", i);
@@ -359,12 +385,16 @@ Scene from_yaml(YAML::Node root, const Registry& registry, const std::vector<std
         if (!body_names.count(*nm)) {
           std::vector<std::string> v(body_names.begin(), body_names.end());
           std::string list;
-          for (const auto& x : v) list += (list.empty() ? "" : ", ") + x;
-          throw ConfigError(path + ".between", "'" + *nm + "'", list.empty() ? "(no bodies in scene)" : "one of: " + list, "", "unknown body");
+          for (const auto& x : v)
+            list += (list.empty() ? "" : ", ") + x;
+          throw ConfigError(path + ".between", "'" + *nm + "'",
+                            list.empty() ? "(no bodies in scene)" : "one of: " + list, "",
+                            "unknown body");
         }
       }
       if (m.body_a == m.body_b)
-        throw ConfigError(path + ".between", "'" + m.body_a + "'", "two different bodies", "", "a body cannot adhere to itself");
+        throw ConfigError(path + ".between", "'" + m.body_a + "'", "two different bodies", "",
+                          "a body cannot adhere to itself");
       const auto& info = registry.adhesion(m.model, path + ".model");
       m.params = parse_params(a[i], info.schema, path, {"name", "model", "between"});
       scene.adhesion.push_back(std::move(m));
@@ -407,7 +437,8 @@ Scene load_scene_string(const std::string& yaml, const Registry& registry,
                         const std::vector<std::string>& overrides, const LoadLimits& limits) {
   if (yaml.size() > limits.max_file_bytes)
     throw ConfigError("(scene)", fmt::format("{} bytes", yaml.size()),
-                      fmt::format("at most {} bytes", limits.max_file_bytes), "", "scene too large");
+                      fmt::format("at most {} bytes", limits.max_file_bytes), "",
+                      "scene too large");
   if (yaml.find('\0') != std::string::npos)
     throw ConfigError("(scene)", "binary data", "a YAML text file", "", "scene contains NUL bytes");
   Scene s = from_yaml(parse_text(yaml, "(scene)"), registry, overrides, limits);
@@ -425,7 +456,8 @@ Scene load_scene_file(const std::string& path, const Registry& registry,
     text.append(buf, static_cast<std::size_t>(in.gcount()));
     if (text.size() > limits.max_file_bytes)
       throw ConfigError(path, "more than " + std::to_string(limits.max_file_bytes) + " bytes",
-                        fmt::format("at most {} bytes", limits.max_file_bytes), "", "scene too large");
+                        fmt::format("at most {} bytes", limits.max_file_bytes), "",
+                        "scene too large");
   }
   if (text.find('\0') != std::string::npos)
     throw ConfigError(path, "binary data", "a YAML text file", "", "scene contains NUL bytes");

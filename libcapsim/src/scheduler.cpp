@@ -34,9 +34,11 @@ ElasticBody* System::body(const std::string& name) const {
 std::size_t System::memory_bytes() const {
   std::size_t n = 0;
   if (fluid) n += fluid->memory_bytes();
-  for (const auto& b : bodies) n += b->memory_bytes();
+  for (const auto& b : bodies)
+    n += b->memory_bytes();
   if (coupling) n += coupling->memory_bytes();
-  for (const auto& a : adhesion) n += a->memory_bytes();
+  for (const auto& a : adhesion)
+    n += a->memory_bytes();
   return n;
 }
 
@@ -45,15 +47,19 @@ template <class Info>
 std::size_t estimate(const Info& info, const ModuleSpec& spec) {
   return info.memory_estimate ? info.memory_estimate(spec.params) : 0;
 }
-std::string gib(std::size_t bytes) { return fmt::format("{:.3f} GiB", double(bytes) / double(1u << 30)); }
+std::string gib(std::size_t bytes) {
+  return fmt::format("{:.3f} GiB", double(bytes) / double(1u << 30));
+}
 } // namespace
 
 std::size_t estimate_memory(const Scene& scene, const Registry& registry) {
   std::size_t n = 0;
   if (scene.fluid) n += estimate(registry.fluid(scene.fluid->model), *scene.fluid);
-  for (const auto& b : scene.bodies) n += estimate(registry.body(b.model), b);
+  for (const auto& b : scene.bodies)
+    n += estimate(registry.body(b.model), b);
   if (scene.coupling) n += estimate(registry.coupling(scene.coupling->model), *scene.coupling);
-  for (const auto& a : scene.adhesion) n += estimate(registry.adhesion(a.model), a);
+  for (const auto& a : scene.adhesion)
+    n += estimate(registry.adhesion(a.model), a);
   return n;
 }
 
@@ -84,17 +90,22 @@ std::unique_ptr<System> build_system(const Scene& scene, const Registry& registr
   }
   if (scene.coupling) {
     log.info(fmt::format("coupling: model '{}'", scene.coupling->model));
-    sys->coupling = registry.coupling(scene.coupling->model).create(scene.coupling->params, ctx(*scene.coupling));
+    sys->coupling = registry.coupling(scene.coupling->model)
+                        .create(scene.coupling->params, ctx(*scene.coupling));
     std::vector<ElasticBody*> ptrs;
-    for (auto& b : sys->bodies) ptrs.push_back(b.get());
+    for (auto& b : sys->bodies)
+      ptrs.push_back(b.get());
     sys->coupling->bind(*sys->fluid, ptrs);
   }
   for (const auto& a : scene.adhesion) {
-    log.info(fmt::format("adhesion '{}': model '{}' between '{}' and '{}'", a.name, a.model, a.body_a, a.body_b));
+    log.info(fmt::format("adhesion '{}': model '{}' between '{}' and '{}'", a.name, a.model,
+                         a.body_a, a.body_b));
     auto model = registry.adhesion(a.model, a.key_path + ".model").create(a.params, ctx(a));
     ElasticBody* ba = sys->body(a.body_a);
     ElasticBody* bb = sys->body(a.body_b);
-    if (!ba || !bb) throw ConfigError(a.key_path + ".between", a.body_a + ", " + a.body_b, "names of bodies in the scene", "", "unknown body");
+    if (!ba || !bb)
+      throw ConfigError(a.key_path + ".between", a.body_a + ", " + a.body_b,
+                        "names of bodies in the scene", "", "unknown body");
     model->bind(*ba, *bb);
     sys->adhesion.push_back(std::move(model));
     sys->adhesion_names.push_back(a.name);
@@ -105,20 +116,24 @@ std::unique_ptr<System> build_system(const Scene& scene, const Registry& registr
 GroupReport collect_groups(const System& system) {
   GroupReport r;
   if (system.fluid) system.fluid->report(r, system.units);
-  for (const auto& b : system.bodies) b->report(r, system.units);
+  for (const auto& b : system.bodies)
+    b->report(r, system.units);
   if (system.coupling) system.coupling->report(r, system.units);
-  for (const auto& a : system.adhesion) a->report(r, system.units);
+  for (const auto& a : system.adhesion)
+    a->report(r, system.units);
   return r;
 }
 
 Scheduler::Scheduler(System& system, const RunConfig& run, Log log)
     : sys_(system), run_(run), log_(std::move(log)) {
-  for (auto& b : sys_.bodies) body_ptrs_.push_back(b.get());
+  for (auto& b : sys_.bodies)
+    body_ptrs_.push_back(b.get());
 }
 
 void Scheduler::initialise() {
   if (initialised_) return;
-  for (const auto* b : body_ptrs_) b->check_stability(1.0);
+  for (const auto* b : body_ptrs_)
+    b->check_stability(1.0);
   if (sys_.coupling) sys_.coupling->update_geometry({step_, 1.0, run_.threads}, sys_.links);
   initialised_ = true;
 }
@@ -138,7 +153,8 @@ void Scheduler::step() {
   BoundaryLinks* links = sys_.coupling ? &sys_.links : nullptr;
 
   // 1. clear_forces: external-force accumulators of every body := 0
-  for (auto* b : body_ptrs_) b->nodes().clear_forces();
+  for (auto* b : body_ptrs_)
+    b->nodes().clear_forces();
   lap(Phase::clear_forces);
   // 2. fluid_boundaries: moving bounce-back on walls and body links; momentum per link recorded
   if (fluid) fluid->apply_boundaries(info, links);
@@ -150,13 +166,16 @@ void Scheduler::step() {
   if (sys_.coupling) sys_.coupling->hydrodynamic_forces(info, sys_.links);
   lap(Phase::hydrodynamic_forces);
   // 5. adhesion_forces: bond and repulsion forces on both bodies; topology changes decided
-  for (auto& a : sys_.adhesion) a->compute_forces(info);
+  for (auto& a : sys_.adhesion)
+    a->compute_forces(info);
   lap(Phase::adhesion_forces);
   // 6. solid_advance: every body integrates one fluid step with the forces held fixed
-  for (auto* b : body_ptrs_) b->advance(info);
+  for (auto* b : body_ptrs_)
+    b->advance(info);
   lap(Phase::solid_advance);
   // 7. adhesion_topology: the decisions of phase 5 are applied
-  for (auto& a : sys_.adhesion) a->apply_topology(info);
+  for (auto& a : sys_.adhesion)
+    a->apply_topology(info);
   lap(Phase::adhesion_topology);
   // 8. geometry_update: links, solid cells and uncovered cells from the new body positions
   if (sys_.coupling) sys_.coupling->update_geometry(info, sys_.links);
@@ -212,23 +231,27 @@ void Scheduler::run(std::int64_t steps, RunObserver* observer) {
 
 double Scheduler::total_seconds() const {
   double s = 0;
-  for (double x : seconds_) s += x;
+  for (double x : seconds_)
+    s += x;
   return s;
 }
 
 double Scheduler::lattice_updates_per_second() const {
   if (!sys_.fluid) return 0;
-  const double t = seconds_[int(Phase::fluid_boundaries)] + seconds_[int(Phase::fluid_collide_stream)];
+  const double t =
+      seconds_[int(Phase::fluid_boundaries)] + seconds_[int(Phase::fluid_collide_stream)];
   return t > 0 ? double(sys_.fluid->extent().cells()) * double(step_) / t : 0;
 }
 
 std::string Scheduler::timing_table() const {
   const double total = total_seconds();
-  std::string s = fmt::format("{:<22} {:>12} {:>8} {:>12}\n", "phase", "seconds", "share", "ms/step");
+  std::string s =
+      fmt::format("{:<22} {:>12} {:>8} {:>12}\n", "phase", "seconds", "share", "ms/step");
   for (int p = 0; p < phase_count; ++p) {
     const double sec = seconds_[p];
     s += fmt::format("{:<22} {:>12.4f} {:>7.1f}% {:>12.5f}\n", to_string(Phase(p)), sec,
-                     total > 0 ? 100 * sec / total : 0.0, step_ > 0 ? 1e3 * sec / double(step_) : 0.0);
+                     total > 0 ? 100 * sec / total : 0.0,
+                     step_ > 0 ? 1e3 * sec / double(step_) : 0.0);
   }
   s += fmt::format("{:<22} {:>12.4f} {:>7.1f}% {:>12.5f}\n", "total", total, 100.0,
                    step_ > 0 ? 1e3 * total / double(step_) : 0.0);

@@ -20,7 +20,9 @@ Units::Units(double dx_m, double nu_m2_s, double rho_kg_m3, double tau)
   dt_ = nu_lattice() * dx_ * dx_ / nu_;
 }
 
-Units Units::paper() { return Units(0.8e-6, 1.0e-6, 1000.0, 1.0); }
+Units Units::paper() {
+  return Units(0.8e-6, 1.0e-6, 1000.0, 1.0);
+}
 
 void GroupReport::ok(std::string name, double value, std::string meaning) {
   groups_.push_back({std::move(name), value, std::move(meaning), Group::Level::Ok, {}});

@@ -52,13 +52,20 @@ std::string vti_fluid(const Fluid& fluid) {
   Appended a;
   const std::size_t o_rho = a.add(rho), o_u = a.add(u), o_f = a.add(flags);
   std::string xml = fmt::format(fmt::runtime(kHeader), "ImageData");
-  xml += fmt::format("  <ImageData WholeExtent=\"0 {} 0 {} 0 {}\" Origin=\"0 0 0\" Spacing=\"1 1 1\">\n",
+  xml += fmt::format(
+      "  <ImageData WholeExtent=\"0 {} 0 {} 0 {}\" Origin=\"0 0 0\" Spacing=\"1 1 1\">\n", e.nx - 1,
+      e.ny - 1, e.nz - 1);
+  xml += fmt::format("   <Piece Extent=\"0 {} 0 {} 0 {}\">\n    <PointData Scalars=\"density\" "
+                     "Vectors=\"velocity\">\n",
                      e.nx - 1, e.ny - 1, e.nz - 1);
-  xml += fmt::format("   <Piece Extent=\"0 {} 0 {} 0 {}\">\n    <PointData Scalars=\"density\" Vectors=\"velocity\">\n",
-                     e.nx - 1, e.ny - 1, e.nz - 1);
-  xml += fmt::format("     <DataArray type=\"Float32\" Name=\"density\" format=\"appended\" offset=\"{}\"/>\n", o_rho);
-  xml += fmt::format("     <DataArray type=\"Float32\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"appended\" offset=\"{}\"/>\n", o_u);
-  xml += fmt::format("     <DataArray type=\"UInt8\" Name=\"solid\" format=\"appended\" offset=\"{}\"/>\n", o_f);
+  xml += fmt::format(
+      "     <DataArray type=\"Float32\" Name=\"density\" format=\"appended\" offset=\"{}\"/>\n",
+      o_rho);
+  xml += fmt::format("     <DataArray type=\"Float32\" Name=\"velocity\" NumberOfComponents=\"3\" "
+                     "format=\"appended\" offset=\"{}\"/>\n",
+                     o_u);
+  xml += fmt::format(
+      "     <DataArray type=\"UInt8\" Name=\"solid\" format=\"appended\" offset=\"{}\"/>\n", o_f);
   xml += "    </PointData>\n   </Piece>\n  </ImageData>\n";
   return finish(std::move(xml), a);
 }
@@ -85,16 +92,27 @@ std::string vtp_body(const ElasticBody& body) {
   const std::size_t o_p = a.add(pts), o_v = a.add(vel), o_f = a.add(force), o_x = a.add(fixed);
   const std::size_t o_c = a.add(conn), o_o = a.add(offsets);
   std::string xml = fmt::format(fmt::runtime(kHeader), "PolyData");
-  xml += fmt::format("  <PolyData>\n   <Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n", n, offsets.size());
+  xml += fmt::format("  <PolyData>\n   <Piece NumberOfPoints=\"{}\" NumberOfPolys=\"{}\">\n", n,
+                     offsets.size());
   xml += "    <PointData Vectors=\"velocity\">\n";
-  xml += fmt::format("     <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"appended\" offset=\"{}\"/>\n", o_v);
-  xml += fmt::format("     <DataArray type=\"Float64\" Name=\"external_force\" NumberOfComponents=\"3\" format=\"appended\" offset=\"{}\"/>\n", o_f);
-  xml += fmt::format("     <DataArray type=\"UInt8\" Name=\"fixed\" format=\"appended\" offset=\"{}\"/>\n", o_x);
+  xml += fmt::format("     <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" "
+                     "format=\"appended\" offset=\"{}\"/>\n",
+                     o_v);
+  xml += fmt::format("     <DataArray type=\"Float64\" Name=\"external_force\" "
+                     "NumberOfComponents=\"3\" format=\"appended\" offset=\"{}\"/>\n",
+                     o_f);
+  xml += fmt::format(
+      "     <DataArray type=\"UInt8\" Name=\"fixed\" format=\"appended\" offset=\"{}\"/>\n", o_x);
   xml += "    </PointData>\n    <Points>\n";
-  xml += fmt::format("     <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"appended\" offset=\"{}\"/>\n", o_p);
+  xml += fmt::format("     <DataArray type=\"Float64\" NumberOfComponents=\"3\" "
+                     "format=\"appended\" offset=\"{}\"/>\n",
+                     o_p);
   xml += "    </Points>\n    <Polys>\n";
-  xml += fmt::format("     <DataArray type=\"Int64\" Name=\"connectivity\" format=\"appended\" offset=\"{}\"/>\n", o_c);
-  xml += fmt::format("     <DataArray type=\"Int64\" Name=\"offsets\" format=\"appended\" offset=\"{}\"/>\n", o_o);
+  xml += fmt::format(
+      "     <DataArray type=\"Int64\" Name=\"connectivity\" format=\"appended\" offset=\"{}\"/>\n",
+      o_c);
+  xml += fmt::format(
+      "     <DataArray type=\"Int64\" Name=\"offsets\" format=\"appended\" offset=\"{}\"/>\n", o_o);
   xml += "    </Polys>\n   </Piece>\n  </PolyData>\n";
   return finish(std::move(xml), a);
 }
@@ -104,14 +122,17 @@ void PvdIndex::add(double time, const std::string& part, const std::string& file
 }
 
 std::string PvdIndex::str() const {
-  std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n <Collection>\n";
+  std::string s =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n <Collection>\n";
   std::vector<std::string> parts; // ParaView combines the parts of one timestep into a multiblock
   for (const auto& e : entries_) {
     std::size_t idx = 0;
-    while (idx < parts.size() && parts[idx] != e.part) ++idx;
+    while (idx < parts.size() && parts[idx] != e.part)
+      ++idx;
     if (idx == parts.size()) parts.push_back(e.part);
-    s += fmt::format("  <DataSet timestep=\"{}\" group=\"\" part=\"{}\" name=\"{}\" file=\"{}\"/>\n",
-                     e.time, idx, e.part, e.file);
+    s +=
+        fmt::format("  <DataSet timestep=\"{}\" group=\"\" part=\"{}\" name=\"{}\" file=\"{}\"/>\n",
+                    e.time, idx, e.part, e.file);
   }
   s += " </Collection>\n</VTKFile>\n";
   return s;

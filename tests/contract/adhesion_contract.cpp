@@ -49,11 +49,11 @@ using adhesion::PointBody;
 
 namespace {
 
-const Registry &registry() {
+const Registry& registry() {
   static const Registry reg = [] {
     Registry r;
-    register_builtin_modules(r);     // every adhesion module compiled in
-    example::register_soft_glue(r);  // and the user-model template
+    register_builtin_modules(r);    // every adhesion module compiled in
+    example::register_soft_glue(r); // and the user-model template
     return r;
   }();
   return reg;
@@ -61,20 +61,19 @@ const Registry &registry() {
 
 std::vector<std::string> adhesion_models() {
   std::vector<std::string> names;
-  for (const auto &e : registry().list())
-    if (e.kind == ModuleKind::Adhesion)
-      names.push_back(e.name);
+  for (const auto& e : registry().list())
+    if (e.kind == ModuleKind::Adhesion) names.push_back(e.name);
   return names;
 }
 
-std::unique_ptr<Adhesion> make(const std::string &name, std::uint64_t seed = 1) {
-  const auto &info = registry().adhesion(name);
+std::unique_ptr<Adhesion> make(const std::string& name, std::uint64_t seed = 1) {
+  const auto& info = registry().adhesion(name);
   const BuildContext ctx{"adhesion[0]", "adhesion[0]", nullptr, seed, 1, nullptr};
   return info.create(ParamSet::from(info.schema, {}, "adhesion[0]"), ctx);
 }
 
 /// One step's force evaluation (forces cleared first).
-void forces(Adhesion &m, PointBody &a, PointBody &b, std::int64_t step, int threads = 1) {
+void forces(Adhesion& m, PointBody& a, PointBody& b, std::int64_t step, int threads = 1) {
   a.nodes().clear_forces();
   b.nodes().clear_forces();
   m.compute_forces(StepInfo{step, 1.0, threads});
@@ -83,7 +82,7 @@ void forces(Adhesion &m, PointBody &a, PointBody &b, std::int64_t step, int thre
 struct PairProbe {
   PointBody a{"capsule"}, b{"substrate"};
   std::unique_ptr<Adhesion> m;
-  explicit PairProbe(const std::string &name) : m(make(name)) {
+  explicit PairProbe(const std::string& name) : m(make(name)) {
     a.add(0.1, 0.2, 0.0);
     b.add(0.1, 0.2, 0.0);
     m->bind(a, b);
@@ -97,13 +96,11 @@ struct PairProbe {
   }
 };
 
-double find_cutoff(PairProbe &p) {
+double find_cutoff(PairProbe& p) {
   double last_nonzero = -1;
   for (double r = 0.05; r < 60; r += 0.01)
-    if (p.at(r).second != 0.0)
-      last_nonzero = r;
-  if (last_nonzero < 0)
-    return -1;
+    if (p.at(r).second != 0.0) last_nonzero = r;
+  if (last_nonzero < 0) return -1;
   double lo = last_nonzero, hi = last_nonzero + 0.01;
   for (int it = 0; it < 200 && hi - lo > 1e-13 * hi; ++it) {
     const double mid = 0.5 * (lo + hi);
@@ -113,7 +110,7 @@ double find_cutoff(PairProbe &p) {
 }
 
 /// The documented force just inside the cut-off for the built-in models (nullopt: unknown).
-std::optional<double> documented_jump(const std::string &name, double &documented_cutoff) {
+std::optional<double> documented_jump(const std::string& name, double& documented_cutoff) {
 #ifdef CAPSIM_CONTRACT_HAVE_BELL
   if (name == "bell") {
     const adhesion::BellParams p{};
@@ -140,7 +137,7 @@ std::optional<double> documented_jump(const std::string &name, double &documente
 struct Contact {
   PointBody a{"capsule"}, b{"substrate"};
   std::unique_ptr<Adhesion> m;
-  Contact(const std::string &name, double cutoff, std::uint64_t seed = 1) : m(make(name, seed)) {
+  Contact(const std::string& name, double cutoff, std::uint64_t seed = 1) : m(make(name, seed)) {
     for (int y = 0; y < 6; ++y)
       for (int x = 0; x < 6; ++x)
         b.add(x, y, 0.0);
@@ -157,8 +154,7 @@ struct Contact {
     for (std::size_t j = 0; j < b.nodes().size(); ++j) {
       const double r = std::hypot(a.nodes().x[i] - b.nodes().x[j], a.nodes().y[i] - b.nodes().y[j],
                                   a.nodes().z[i] - b.nodes().z[j]);
-      if (std::abs(r - rc) < 2e-3)
-        return true;
+      if (std::abs(r - rc) < 2e-3) return true;
     }
     return false;
   }
@@ -170,52 +166,51 @@ struct Contact {
   }
 };
 
-double cutoff_of(const std::string &name) {
+double cutoff_of(const std::string& name) {
   PairProbe p(name);
   return find_cutoff(p);
 }
 
 } // namespace
 
-TEST_CASE("at least one adhesion model is registered") { CHECK_FALSE(adhesion_models().empty()); }
+TEST_CASE("at least one adhesion model is registered") {
+  CHECK_FALSE(adhesion_models().empty());
+}
 
 TEST_CASE("contract: schema documented, defaults valid, bad parameters rejected with the key") {
-  for (const auto &name : adhesion_models()) {
+  for (const auto& name : adhesion_models()) {
     INFO("model " << name);
-    const auto &info = registry().adhesion(name);
+    const auto& info = registry().adhesion(name);
     CHECK_FALSE(info.summary.empty());
     CHECK_FALSE(info.doc.empty());
     CHECK_NOTHROW(ParamSet::from(info.schema, {}));
     auto m = make(name);
     REQUIRE(m);
     CHECK(m->model() == name);
-    for (const auto &spec : info.schema.specs()) {
+    for (const auto& spec : info.schema.specs()) {
       INFO("key " << spec.key);
       CHECK_FALSE(spec.doc.empty());
       if (spec.type == ParamType::Real || spec.type == ParamType::Int)
         CHECK_FALSE(spec.unit.empty());
       std::vector<ParamValue> bad;
       if (spec.type == ParamType::Real || spec.type == ParamType::Int) {
-        if (std::isfinite(spec.min))
-          bad.push_back(spec.min_exclusive ? spec.min : spec.min - 1);
+        if (std::isfinite(spec.min)) bad.push_back(spec.min_exclusive ? spec.min : spec.min - 1);
         if (std::isfinite(spec.max))
           bad.push_back(spec.max_exclusive ? spec.max : spec.max + std::abs(spec.max) + 1);
-        if (spec.type == ParamType::Real)
-          bad.push_back(std::numeric_limits<double>::quiet_NaN());
+        if (spec.type == ParamType::Real) bad.push_back(std::numeric_limits<double>::quiet_NaN());
         bad.push_back(std::string("not a number"));
       } else if (spec.type == ParamType::String) {
-        if (!spec.choices.empty())
-          bad.push_back(std::string("no-such-choice"));
+        if (!spec.choices.empty()) bad.push_back(std::string("no-such-choice"));
         bad.push_back(1.5);
       } else if (spec.type == ParamType::Bool) {
         bad.push_back(2.5);
       }
-      for (const auto &v : bad) {
+      for (const auto& v : bad) {
         INFO("value " << format_value(v));
         try {
           (void)ParamSet::from(info.schema, {{spec.key, v}}, "adhesion[0]");
           FAIL("accepted");
-        } catch (const ConfigError &e) {
+        } catch (const ConfigError& e) {
           CHECK(e.key_path() == "adhesion[0]." + spec.key);
         }
       }
@@ -223,14 +218,14 @@ TEST_CASE("contract: schema documented, defaults valid, bad parameters rejected 
     try {
       (void)ParamSet::from(info.schema, {{"definitely_not_a_key", 1.0}}, "adhesion[0]");
       FAIL("unknown key accepted");
-    } catch (const ConfigError &e) {
+    } catch (const ConfigError& e) {
       CHECK(e.key_path() == "adhesion[0].definitely_not_a_key");
     }
   }
 }
 
 TEST_CASE("contract: behaviour at the cut-off") {
-  for (const auto &name : adhesion_models()) {
+  for (const auto& name : adhesion_models()) {
     INFO("model " << name);
     PairProbe p(name);
     const double rc = find_cutoff(p);
@@ -267,7 +262,7 @@ TEST_CASE("contract: behaviour at the cut-off") {
 }
 
 TEST_CASE("contract: force = -dU/dr (finite differences) and Newton's third law") {
-  for (const auto &name : adhesion_models()) {
+  for (const auto& name : adhesion_models()) {
     INFO("model " << name);
     const double rc = cutoff_of(name);
     Contact c(name, rc);
@@ -278,7 +273,7 @@ TEST_CASE("contract: force = -dU/dr (finite differences) and Newton's third law"
     // Newton's third law.
     const auto ta = c.a.total_force(), tb = c.b.total_force();
     double scale = 0;
-    for (const NodeSet *n : {&fa, &fb})
+    for (const NodeSet* n : {&fa, &fb})
       for (std::size_t i = 0; i < n->size(); ++i)
         scale = std::max({scale, std::abs(n->fx[i]), std::abs(n->fy[i]), std::abs(n->fz[i])});
     REQUIRE(scale > 0);
@@ -286,11 +281,11 @@ TEST_CASE("contract: force = -dU/dr (finite differences) and Newton's third law"
       CHECK(std::abs(ta[std::size_t(d)] + tb[std::size_t(d)]) <= 1e-12 * scale);
     // Finite differences on every coordinate of every node.
     const double h = 1e-5;
-    for (PointBody *body : {&c.a, &c.b}) {
-      const NodeSet &f = body == &c.a ? fa : fb;
+    for (PointBody* body : {&c.a, &c.b}) {
+      const NodeSet& f = body == &c.a ? fa : fb;
       for (std::size_t i = 0; i < body->nodes().size(); ++i)
         for (int d = 0; d < 3; ++d) {
-          std::vector<double> &x = d == 0   ? body->nodes().x
+          std::vector<double>& x = d == 0   ? body->nodes().x
                                    : d == 1 ? body->nodes().y
                                             : body->nodes().z;
           const double x0 = x[i];
@@ -312,7 +307,7 @@ TEST_CASE("contract: force = -dU/dr (finite differences) and Newton's third law"
 }
 
 TEST_CASE("contract: 1 and 2 threads give identical forces and energies") {
-  for (const auto &name : adhesion_models()) {
+  for (const auto& name : adhesion_models()) {
     INFO("model " << name);
     const double rc = cutoff_of(name);
     Contact c1(name, rc, 5), c2(name, rc, 5);
@@ -335,7 +330,7 @@ TEST_CASE("contract: 1 and 2 threads give identical forces and energies") {
 }
 
 TEST_CASE("contract: observables, report, memory") {
-  for (const auto &name : adhesion_models()) {
+  for (const auto& name : adhesion_models()) {
     INFO("model " << name);
     Contact c(name, cutoff_of(name));
     c.m->apply_topology(StepInfo{}); // before any compute_forces: a no-op

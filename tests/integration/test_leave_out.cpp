@@ -18,8 +18,12 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 using namespace capsim;
 
@@ -74,8 +78,10 @@ adhesion:
   REQUIRE(b.system->bodies.size() == 2);
   REQUIRE(b.system->adhesion.size() == 1);
   std::size_t modules = 0;
-  for (const auto& body : b.system->bodies) modules += body->memory_bytes();
-  for (const auto& a : b.system->adhesion) modules += a->memory_bytes();
+  for (const auto& body : b.system->bodies)
+    modules += body->memory_bytes();
+  for (const auto& a : b.system->adhesion)
+    modules += a->memory_bytes();
   INFO("allocated while building: " << b.bytes << " bytes; module arrays: " << modules);
   // No fluid-sized allocation: the 24x24x4 bodies' arrays and bookkeeping only (a fluid for
   // this box would be 19 x 2 lattices of 8-byte values per cell).

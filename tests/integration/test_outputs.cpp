@@ -13,7 +13,8 @@ using namespace capsim;
 TEST_CASE("every Bell rupture is written to ruptures.csv", "[outputs]") {
   Registry reg;
   register_builtin_modules(reg);
-  const std::string dir = (std::filesystem::temp_directory_path() / "capsim_test_ruptures").string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "capsim_test_ruptures").string();
   std::filesystem::remove_all(dir);
   const Scene scene = load_scene_string(R"(
 run: {steps: 600, seed: 5}
@@ -24,7 +25,8 @@ bodies:
 adhesion:
   - {name: glue, model: bell, between: [capsule, substrate], kappa: 2.0e-5, l_eq: 1.0,
      k_on: 2.0e-2, k_off: 5.0e-3}
-)", reg, {"output.dir=" + dir});
+)",
+                                        reg, {"output.dir=" + dir});
   auto sys = build_system(scene, reg, Log{});
   Scheduler s(*sys, scene.run);
   io::OutputWriter out(scene, scene.output.dir);

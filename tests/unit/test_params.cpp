@@ -60,7 +60,8 @@ TEST_CASE("unknown keys get a did-you-mean", "[params]") {
 
 TEST_CASE("required keys must be given", "[params]") {
   Schema s;
-  s.add(ParamSpec{.key = "radius", .unit = "dx", .doc = "outer radius", .choices = {}, .required = true});
+  s.add(ParamSpec{
+      .key = "radius", .unit = "dx", .doc = "outer radius", .choices = {}, .required = true});
   CHECK_THROWS_WITH(ParamSet::from(s, {}, "bodies[0]"), Catch::Contains("bodies[0].radius"));
   CHECK(ParamSet::from(s, {{"radius", 2.0}}).real("radius") == 2.0);
 }

@@ -22,10 +22,12 @@ TEST_CASE("draws are identical for any thread count", "[rng]") {
   std::vector<double> one(n), two(n);
   omp_set_num_threads(1);
 #pragma omp parallel for
-  for (int i = 0; i < n; ++i) one[std::size_t(i)] = r.uniform(3, std::uint64_t(i));
+  for (int i = 0; i < n; ++i)
+    one[std::size_t(i)] = r.uniform(3, std::uint64_t(i));
   omp_set_num_threads(2);
 #pragma omp parallel for
-  for (int i = 0; i < n; ++i) two[std::size_t(i)] = r.uniform(3, std::uint64_t(i));
+  for (int i = 0; i < n; ++i)
+    two[std::size_t(i)] = r.uniform(3, std::uint64_t(i));
   CHECK(one == two);
 }
 

@@ -53,28 +53,38 @@ TEST_CASE("a scene names its modules; effective parameters include defaults", "[
 }
 
 TEST_CASE("unknown keys are rejected with path and did-you-mean", "[scene]") {
-  CHECK_THAT(error_of("runn: {steps: 1}"), Catch::Contains("'runn'") && Catch::Contains("did you mean 'run'"));
-  CHECK_THAT(error_of("run: {stpes: 1}"), Catch::Contains("run.stpes") && Catch::Contains("did you mean 'steps'"));
+  CHECK_THAT(error_of("runn: {steps: 1}"),
+             Catch::Contains("'runn'") && Catch::Contains("did you mean 'run'"));
+  CHECK_THAT(error_of("run: {stpes: 1}"),
+             Catch::Contains("run.stpes") && Catch::Contains("did you mean 'steps'"));
   CHECK_THAT(error_of("bodies: [{name: a, model: oscillators, kk: 1}]"),
              Catch::Contains("bodies[0].kk") && Catch::Contains("did you mean 'k'"));
 }
 
 TEST_CASE("wrong types and out-of-range values name the key, value and range", "[scene]") {
-  CHECK_THAT(error_of("run: {steps: many}"), Catch::Contains("run.steps") && Catch::Contains("'many'"));
-  CHECK_THAT(error_of("run: {steps: -5}"), Catch::Contains("run.steps") && Catch::Contains("[0, 1e+12]"));
+  CHECK_THAT(error_of("run: {steps: many}"),
+             Catch::Contains("run.steps") && Catch::Contains("'many'"));
+  CHECK_THAT(error_of("run: {steps: -5}"),
+             Catch::Contains("run.steps") && Catch::Contains("[0, 1e+12]"));
   CHECK_THAT(error_of("run: {steps: 2.5}"), Catch::Contains("expected an integer"));
-  CHECK_THAT(error_of("bodies: [{name: a, model: oscillators, k: .nan}]"), Catch::Contains("not a finite number"));
-  CHECK_THAT(error_of("bodies: [{name: a, model: oscillators, k: [1, 2]}]"), Catch::Contains("expected a real"));
+  CHECK_THAT(error_of("bodies: [{name: a, model: oscillators, k: .nan}]"),
+             Catch::Contains("not a finite number"));
+  CHECK_THAT(error_of("bodies: [{name: a, model: oscillators, k: [1, 2]}]"),
+             Catch::Contains("expected a real"));
   CHECK_THAT(error_of("units: {dx: 0}"), Catch::Contains("units.dx"));
   CHECK(error_of("run: {steps: 1.5e5}") == "(no error)"); // integral reals are integers
 }
 
 TEST_CASE("structural errors: unknown model, missing name, unknown body, duplicates", "[scene]") {
-  CHECK_THAT(error_of("bodies: [{name: a, model: shell}]"), Catch::Contains("bodies[0].model") && Catch::Contains("one of: oscillators"));
+  CHECK_THAT(error_of("bodies: [{name: a, model: shell}]"),
+             Catch::Contains("bodies[0].model") && Catch::Contains("one of: oscillators"));
   CHECK_THAT(error_of("bodies: [{model: oscillators}]"), Catch::Contains("bodies[0].name"));
-  CHECK_THAT(error_of("bodies: [{name: a, model: oscillators}, {name: a, model: oscillators}]"), Catch::Contains("duplicate body name"));
-  CHECK_THAT(error_of("bodies: [{name: a, model: oscillators}]\nadhesion: [{model: pull, between: [a, c]}]"),
-             Catch::Contains("adhesion[0].between") && Catch::Contains("'c'"));
+  CHECK_THAT(error_of("bodies: [{name: a, model: oscillators}, {name: a, model: oscillators}]"),
+             Catch::Contains("duplicate body name"));
+  CHECK_THAT(
+      error_of(
+          "bodies: [{name: a, model: oscillators}]\nadhesion: [{model: pull, between: [a, c]}]"),
+      Catch::Contains("adhesion[0].between") && Catch::Contains("'c'"));
   CHECK_THAT(error_of("run: {steps: 1, steps: 2}"), Catch::Contains("duplicate key"));
   CHECK_THAT(error_of("bodies: {name: a}"), Catch::Contains("a list of bodies"));
   CHECK_THAT(error_of("fluid: {model: lbm}"), Catch::Contains("fluid.model"));
@@ -86,17 +96,21 @@ TEST_CASE("hostile text: garbage, binary, deep nesting, huge files", "[scene]") 
   CHECK_THAT(error_of(std::string("run:\0\x01\x02", 8)), Catch::Contains("NUL"));
   CHECK_THAT(error_of("just a string"), Catch::Contains("not a scene"));
   std::string deep = "run: ";
-  for (int i = 0; i < 100; ++i) deep += "[";
-  for (int i = 0; i < 100; ++i) deep += "]";
+  for (int i = 0; i < 100; ++i)
+    deep += "[";
+  for (int i = 0; i < 100; ++i)
+    deep += "]";
   CHECK_THAT(error_of(deep), Catch::Contains("nested too deeply"));
   LoadLimits small;
   small.max_file_bytes = 10;
-  CHECK_THROWS_WITH(load_scene_string(kScene, toys(), {}, small), Catch::Contains("scene too large"));
+  CHECK_THROWS_WITH(load_scene_string(kScene, toys(), {}, small),
+                    Catch::Contains("scene too large"));
   CHECK(error_of("") == "(no error)"); // an empty scene is valid: it builds nothing
 }
 
 TEST_CASE("overrides (the driver's set option) use the same validation as the file", "[scene]") {
-  const Scene s = load_scene_string(kScene, toys(), {"run.steps=5", "bodies.b.k=0.09", "bodies.0.n=6", "adhesion.0.force=0.001"});
+  const Scene s = load_scene_string(
+      kScene, toys(), {"run.steps=5", "bodies.b.k=0.09", "bodies.0.n=6", "adhesion.0.force=0.001"});
   CHECK(s.run.steps == 5);
   CHECK(s.bodies[1].params.real("k") == 0.09);
   CHECK(s.bodies[0].params.integer("n") == 6);

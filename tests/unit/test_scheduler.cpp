@@ -16,12 +16,14 @@ Registry toys() {
 }
 } // namespace
 
-TEST_CASE("the scheduler calls only the modules a scene has, in the documented order", "[scheduler]") {
+TEST_CASE("the scheduler calls only the modules a scene has, in the documented order",
+          "[scheduler]") {
   const Registry reg = toys();
   const Scene scene = load_scene_string(R"(
 bodies: [{name: a, model: oscillators}, {name: b, model: oscillators}]
 adhesion: [{model: pull, between: [a, b]}]
-)", reg);
+)",
+                                        reg);
   auto sys = build_system(scene, reg, Log{});
   CHECK(!sys->fluid);
   CHECK(!sys->coupling);
@@ -29,7 +31,8 @@ adhesion: [{model: pull, between: [a, b]}]
   test::phase_log().clear();
   s.initialise();
   s.step();
-  const std::vector<std::string> expect = {"adhesion_forces", "advance:a", "advance:b", "adhesion_topology"};
+  const std::vector<std::string> expect = {"adhesion_forces", "advance:a", "advance:b",
+                                           "adhesion_topology"};
   CHECK(test::phase_log() == expect);
   CHECK(s.completed_steps() == 1);
   // The pull acted during the step: equal and opposite.
@@ -46,9 +49,11 @@ TEST_CASE("an unstable body is refused before the run, naming the parameter", "[
   CHECK_THROWS_WITH(s.initialise(), Catch::Contains("stiff.k"));
 }
 
-TEST_CASE("NaN in a body is caught within check_interval steps, naming step and node", "[scheduler]") {
+TEST_CASE("NaN in a body is caught within check_interval steps, naming step and node",
+          "[scheduler]") {
   const Registry reg = toys();
-  const Scene scene = load_scene_string("run: {check_interval: 10}\nbodies: [{name: a, model: oscillators, n: 5}]", reg);
+  const Scene scene = load_scene_string(
+      "run: {check_interval: 10}\nbodies: [{name: a, model: oscillators, n: 5}]", reg);
   auto sys = build_system(scene, reg, Log{});
   Scheduler s(*sys, scene.run);
   s.run(3);
@@ -68,5 +73,6 @@ TEST_CASE("memory is checked against the limit before anything is allocated", "[
   const Registry reg = toys();
   const Scene scene = load_scene_string("bodies: [{name: a, model: oscillators, n: 1000000}]", reg);
   CHECK(estimate_memory(scene, reg) == 73000000u);
-  CHECK_THROWS_WITH(build_system(scene, reg, Log{}, 1000), Catch::Contains("more memory than the limit"));
+  CHECK_THROWS_WITH(build_system(scene, reg, Log{}, 1000),
+                    Catch::Contains("more memory than the limit"));
 }

@@ -21,9 +21,11 @@ class Oscillators : public ElasticBody {
 public:
   Oscillators(std::string name, int n, double k) : ElasticBody(std::move(name)), k_(k) {
     nodes_.resize(std::size_t(n));
-    for (int i = 0; i < n; ++i) nodes_.x[std::size_t(i)] = 1.0;
+    for (int i = 0; i < n; ++i)
+      nodes_.x[std::size_t(i)] = 1.0;
     adhesive_.resize(std::size_t(n));
-    for (int i = 0; i < n; ++i) adhesive_[std::size_t(i)] = i;
+    for (int i = 0; i < n; ++i)
+      adhesive_[std::size_t(i)] = i;
   }
   std::string_view model() const override { return "oscillators"; }
   std::span<const Surface> surfaces() const override { return {}; }
@@ -42,10 +44,13 @@ public:
   }
   double elastic_energy() const override {
     double e = 0;
-    for (double x : nodes_.x) e += 0.5 * k_ * x * x;
+    for (double x : nodes_.x)
+      e += 0.5 * k_ * x * x;
     return e;
   }
-  void report(GroupReport& r, const Units&) const override { r.ok("omega_dt", std::sqrt(k_), "toy"); }
+  void report(GroupReport& r, const Units&) const override {
+    r.ok("omega_dt", std::sqrt(k_), "toy");
+  }
   void observe(Observables& out) const override { out.add("x0", "dx", nodes_.x[0]); }
   std::size_t memory_bytes() const override { return nodes_.memory_bytes(); }
 
@@ -90,7 +95,8 @@ inline void register_toys(Registry& r) {
   ModuleInfo<ElasticBody> body;
   body.name = "oscillators";
   body.summary = "test double: independent harmonic oscillators";
-  body.schema.integer("n", 4, 1, 1'000'000, "", "node count").real("k", 0.01, 0, 1e6, "m/dt^2", "spring", true);
+  body.schema.integer("n", 4, 1, 1'000'000, "", "node count")
+      .real("k", 0.01, 0, 1e6, "m/dt^2", "spring", true);
   body.create = [](const ParamSet& p, const BuildContext& c) {
     return std::make_unique<Oscillators>(c.name, int(p.integer("n")), p.real("k"));
   };
@@ -100,7 +106,9 @@ inline void register_toys(Registry& r) {
   adh.name = "pull";
   adh.summary = "test double: constant pull";
   adh.schema.real("force", 1e-3, -1, 1, "m dx/dt^2", "pull force");
-  adh.create = [](const ParamSet& p, const BuildContext&) { return std::make_unique<ConstantPull>(p.real("force")); };
+  adh.create = [](const ParamSet& p, const BuildContext&) {
+    return std::make_unique<ConstantPull>(p.real("force"));
+  };
   r.add_adhesion(std::move(adh));
 }
 

@@ -44,9 +44,9 @@ std::uint32_t philox_key0(std::uint64_t seed) { // = CounterRng's key word 0
   return static_cast<std::uint32_t>(seed) ^ (static_cast<std::uint32_t>(seed >> 32) * 0x9E3779B9u);
 }
 
-void uniform_batch(std::uint32_t key0, const std::uint32_t *__restrict key1, std::uint64_t step,
-                   std::int32_t a_node, const std::int32_t *__restrict b, std::size_t n,
-                   double *__restrict u) {
+void uniform_batch(std::uint32_t key0, const std::uint32_t* __restrict key1, std::uint64_t step,
+                   std::int32_t a_node, const std::int32_t* __restrict b, std::size_t n,
+                   double* __restrict u) {
   const auto s0 = static_cast<std::uint32_t>(step), s1 = static_cast<std::uint32_t>(step >> 32);
   const auto a = static_cast<std::uint32_t>(a_node);
 #pragma omp simd
@@ -106,7 +106,7 @@ inline double exp_simd(double x) {
 // ---------------------------------------------------------------------------------------
 // Parameters
 
-const Schema &BellParams::schema() {
+const Schema& BellParams::schema() {
   static const Schema s = [] {
     const double inf = std::numeric_limits<double>::infinity();
     Schema sc;
@@ -133,7 +133,7 @@ const Schema &BellParams::schema() {
   return s;
 }
 
-BellParams BellParams::from(const ParamSet &p) {
+BellParams BellParams::from(const ParamSet& p) {
   BellParams b;
   b.kappa = p.real("kappa");
   b.l_eq = p.real("l_eq");
@@ -148,10 +148,10 @@ BellParams BellParams::from(const ParamSet &p) {
   return b;
 }
 
-void BellParams::validate(const std::string &key_path) const {
-  const Schema &s = schema();
+void BellParams::validate(const std::string& key_path) const {
+  const Schema& s = schema();
   ParamSet ps;
-  auto put = [&](const char *key, ParamValue v) { ps.set(*s.find(key), std::move(v), key_path); };
+  auto put = [&](const char* key, ParamValue v) { ps.set(*s.find(key), std::move(v), key_path); };
   put("kappa", kappa);
   put("l_eq", l_eq);
   put("r_cut_factor", r_cut_factor);
@@ -181,8 +181,8 @@ void BellAdhesion::Chunk::reset() {
   bad_value = 0;
 }
 
-BellAdhesion::BellAdhesion(const BellParams &params, std::uint64_t seed,
-                           const std::string &key_path)
+BellAdhesion::BellAdhesion(const BellParams& params, std::uint64_t seed,
+                           const std::string& key_path)
     : params_((params.validate(key_path), params)),
       rates_(params_), repulsion_{params_.u_s_over_kappa * params_.kappa, params_.l_s,
                                   params_.r_cut()},
@@ -198,7 +198,7 @@ BellAdhesion::BellAdhesion(const BellParams &params, std::uint64_t seed,
     double u[4];
     uniform_batch(philox_key0_, keys, st, 77, b, 4, u);
     for (int q = 0; q < 4; ++q) {
-      const CounterRng &rng = keys[q] == streams::bond_rupture ? rng_rupture_ : rng_formation_;
+      const CounterRng& rng = keys[q] == streams::bond_rupture ? rng_rupture_ : rng_formation_;
       CAPSIM_CHECK(u[q] == rng.uniform(st, pair_entity(77, b[q])),
                    "adhesion 'bell': batched Philox draws differ from CounterRng");
     }
@@ -211,24 +211,23 @@ BellAdhesion::BellAdhesion(const BellParams &params, std::uint64_t seed,
 }
 
 void BellAdhesion::Scratch::resize_pairs(std::size_t n) {
-  for (auto *v : {&jb, &j})
+  for (auto* v : {&jb, &j})
     v->resize(n);
   key1.resize(n);
-  for (auto *v : {&dx, &dy, &dz, &r2, &u, &r, &e_rep, &g})
+  for (auto* v : {&dx, &dy, &dz, &r2, &u, &r, &e_rep, &g})
     v->resize(n);
 }
 
 std::size_t BellAdhesion::Scratch::memory_bytes() const {
-  return (slot.capacity() + jb.capacity() + j.capacity() + key1.capacity()) *
-             sizeof(std::int32_t) +
+  return (slot.capacity() + jb.capacity() + j.capacity() + key1.capacity()) * sizeof(std::int32_t) +
          (dx.capacity() + dy.capacity() + dz.capacity() + r2.capacity() + u.capacity() +
           r.capacity() + e_rep.capacity() + g.capacity()) *
              sizeof(double);
 }
 
 namespace {
-void check_ids(const ElasticBody &body, std::span<const std::int32_t> ids,
-               std::vector<std::int32_t> &local_of) {
+void check_ids(const ElasticBody& body, std::span<const std::int32_t> ids,
+               std::vector<std::int32_t>& local_of) {
   local_of.assign(body.nodes().size(), -1);
   for (std::size_t k = 0; k < ids.size(); ++k) {
     const std::int32_t i = ids[k];
@@ -243,7 +242,7 @@ void check_ids(const ElasticBody &body, std::span<const std::int32_t> ids,
 }
 } // namespace
 
-void BellAdhesion::bind(ElasticBody &a, ElasticBody &b) {
+void BellAdhesion::bind(ElasticBody& a, ElasticBody& b) {
   if (&a == &b)
     throw ConfigError(key_path_ + ".between", a.name(), "two different bodies", "",
                       "an adhesion joins a capsule and a substrate");
@@ -255,7 +254,7 @@ void BellAdhesion::bind(ElasticBody &a, ElasticBody &b) {
   b_ = &b;
   a_ids_.assign(ia.begin(), ia.end());
   b_ids_.assign(ib.begin(), ib.end());
-  for (auto *v : {&bond_a_, &bond_b_, &bond_b_local_, &next_a_, &next_b_, &next_b_local_})
+  for (auto* v : {&bond_a_, &bond_b_, &bond_b_local_, &next_a_, &next_b_, &next_b_local_})
     v->clear();
   off_.assign(a_ids_.size() + 1, 0);
   next_count_.assign(a_ids_.size(), 0);
@@ -269,14 +268,12 @@ void BellAdhesion::bind(ElasticBody &a, ElasticBody &b) {
 // ---------------------------------------------------------------------------------------
 // The step
 
-void BellAdhesion::compute_forces(const StepInfo &step) {
+void BellAdhesion::compute_forces(const StepInfo& step) {
   CAPSIM_CHECK(a_ && b_, "adhesion 'bell': compute_forces() before bind()");
   const int nt = resolve_threads(step.threads);
-  if (scratch_.size() < static_cast<std::size_t>(nt))
-    scratch_.resize(std::size_t(nt));
-  for (auto &s : scratch_)
-    if (s.slot.size() != b_ids_.size())
-      s.slot.assign(b_ids_.size(), -1);
+  if (scratch_.size() < static_cast<std::size_t>(nt)) scratch_.resize(std::size_t(nt));
+  for (auto& s : scratch_)
+    if (s.slot.size() != b_ids_.size()) s.slot.assign(b_ids_.size(), -1);
 
   const std::int64_t bad = cells_.build(b_->nodes(), b_ids_, params_.r_cut());
   if (bad >= 0)
@@ -297,15 +294,14 @@ void BellAdhesion::compute_forces(const StepInfo &step) {
   const double d_star = std::clamp(rates_.s / rates_.q, -params_.l_eq, rc - params_.l_eq);
   w_f_bound_ = std::min(
       1.0, step_probability(rates_.log_formation(params_.l_eq + d_star) + log_dt_) * (1 + 1e-12));
-  if (!(w_f_bound_ >= 0))
-    w_f_bound_ = 1.0; // never: kept so a bound can only widen
+  if (!(w_f_bound_ >= 0)) w_f_bound_ = 1.0; // never: kept so a bound can only widen
 
   for_each_chunk(a_ids_.size(), chunk_size, nt, [&](std::size_t k, std::size_t b, std::size_t e) {
     process_chunk(chunks_[k], b, e, step, scratch_[std::size_t(omp_get_thread_num())]);
   });
 
   // Serial reductions in chunk order (deterministic).
-  for (const Chunk &c : chunks_)
+  for (const Chunk& c : chunks_)
     if (c.bad_a >= 0)
       throw NumericalInstability(step.step, "adhesion", "bell",
                                  c.bad_b >= 0
@@ -313,11 +309,11 @@ void BellAdhesion::compute_forces(const StepInfo &step) {
                                                    c.bad_a, b_->name(), c.bad_b)
                                      : fmt::format("{} node {}", a_->name(), c.bad_a),
                                  c.bad_value, "non-finite position or bond length");
-  NodeSet &bn = b_->nodes();
+  NodeSet& bn = b_->nodes();
   double energy = 0, tension = 0, length = 0, mx = 0, my = 0;
   std::int64_t bonds = 0, formed = 0, broken = 0, pairs = 0;
   std::size_t next_total = 0;
-  for (const Chunk &c : chunks_) {
+  for (const Chunk& c : chunks_) {
     c.b_force.scatter(bn);
     energy += c.energy;
     tension += c.tension;
@@ -344,7 +340,7 @@ void BellAdhesion::compute_forces(const StepInfo &step) {
   pending_events_.clear();
   std::size_t pos = 0;
   for (std::size_t k = 0; k < chunks_.size(); ++k) {
-    const Chunk &c = chunks_[k];
+    const Chunk& c = chunks_[k];
     std::copy(c.next_b.begin(), c.next_b.end(), next_b_.begin() + std::ptrdiff_t(pos));
     std::copy(c.next_b_local.begin(), c.next_b_local.end(),
               next_b_local_.begin() + std::ptrdiff_t(pos));
@@ -365,15 +361,15 @@ void BellAdhesion::compute_forces(const StepInfo &step) {
   pending_ = true;
 }
 
-void BellAdhesion::process_chunk(Chunk &c, std::size_t begin, std::size_t end, const StepInfo &step,
-                                 Scratch &scratch) {
+void BellAdhesion::process_chunk(Chunk& c, std::size_t begin, std::size_t end, const StepInfo& step,
+                                 Scratch& scratch) {
   c.reset();
   // Chunk sums kept in registers (same order of additions as accumulating into c directly).
   double energy = 0, tension = 0, length = 0, mid_x = 0, mid_y = 0;
   std::int64_t bonds = 0;
-  NodeSet &an = a_->nodes();
-  const NodeSet &bn = b_->nodes();
-  std::int32_t *slot = scratch.slot.data();
+  NodeSet& an = a_->nodes();
+  const NodeSet& bn = b_->nodes();
+  std::int32_t* slot = scratch.slot.data();
   const double kappa = params_.kappa, l_eq = params_.l_eq;
   const auto st = static_cast<std::uint64_t>(step.step);
 
@@ -399,8 +395,8 @@ void BellAdhesion::process_chunk(Chunk &c, std::size_t begin, std::size_t end, c
     };
     // A bond of length r along d = x_i - x_j: energy, statistics, rupture draw. Returns the
     // spring's -dU/dr (positive pushes the nodes apart).
-    auto bond = [&](std::int32_t jb, std::int32_t j, double r, double dx, double dy,
-                    bool in_range, double u) __attribute__((always_inline)) {
+    auto bond = [&](std::int32_t jb, std::int32_t j, double r, double dx, double dy, bool in_range,
+                    double u) __attribute__((always_inline)) {
       const double ext = r - l_eq;
       energy += 0.5 * kappa * ext * ext;
       tension += kappa * ext;
@@ -442,25 +438,23 @@ void BellAdhesion::process_chunk(Chunk &c, std::size_t begin, std::size_t end, c
       scratch.j[q] = b_ids_[std::size_t(jb)];
       scratch.key1[q] = slot[jb] >= 0 ? streams::bond_rupture : streams::bond_formation;
     }
-    uniform_batch(philox_key0_, scratch.key1.data(), st, i, scratch.j.data(), n,
-                  scratch.u.data());
+    uniform_batch(philox_key0_, scratch.key1.data(), st, i, scratch.j.data(), n, scratch.u.data());
     {
       // Distance, repulsion (one exp: ExpRepulsion::eval_inside) and the pair's total
       // -dU/dr / r (repulsion, plus the spring for a bond): SIMD over the pairs.
       const double u_s = repulsion_.u_s, l_s = repulsion_.l_s,
                    us_ls = repulsion_.u_s / repulsion_.l_s, shift = repulsion_.cached_shift;
-      const double *__restrict r2v = scratch.r2.data();
-      const std::uint32_t *__restrict key = scratch.key1.data();
-      double *__restrict rv = scratch.r.data();
-      double *__restrict ev = scratch.e_rep.data();
-      double *__restrict gv = scratch.g.data();
+      const double* __restrict r2v = scratch.r2.data();
+      const std::uint32_t* __restrict key = scratch.key1.data();
+      double* __restrict rv = scratch.r.data();
+      double* __restrict ev = scratch.e_rep.data();
+      double* __restrict gv = scratch.g.data();
 #pragma omp simd
       for (std::size_t q = 0; q < n; ++q) {
         const double r = std::sqrt(r2v[q]);
         const double e = exp_simd(-r / l_s);
         double f = us_ls * e;
-        if (key[q] == streams::bond_rupture)
-          f += -kappa * (r - l_eq);
+        if (key[q] == streams::bond_rupture) f += -kappa * (r - l_eq);
         rv[q] = r;
         ev[q] = u_s * e - shift;
         gv[q] = r2v[q] > 0 ? f / r : 0.0;
@@ -535,9 +529,8 @@ void BellAdhesion::process_chunk(Chunk &c, std::size_t begin, std::size_t end, c
   c.bonds = bonds;
 }
 
-void BellAdhesion::apply_topology(const StepInfo &) {
-  if (!pending_)
-    return;
+void BellAdhesion::apply_topology(const StepInfo&) {
+  if (!pending_) return;
   bond_a_.swap(next_a_);
   bond_b_.swap(next_b_);
   bond_b_local_.swap(next_b_local_);
@@ -549,7 +542,7 @@ void BellAdhesion::apply_topology(const StepInfo &) {
   formed_total_ += pending_formed_;
   broken_total_ += pending_broken_;
   const auto cap = static_cast<std::size_t>(params_.rupture_buffer);
-  for (const RuptureEvent &ev : pending_events_) {
+  for (const RuptureEvent& ev : pending_events_) {
     if (events_.size() < cap)
       events_.push_back(ev);
     else
@@ -572,8 +565,8 @@ void BellAdhesion::rebuild_offsets() {
 }
 
 void BellAdhesion::evaluate_energy_only() {
-  const NodeSet &an = a_->nodes();
-  const NodeSet &bn = b_->nodes();
+  const NodeSet& an = a_->nodes();
+  const NodeSet& bn = b_->nodes();
   double e = 0, tension = 0, length = 0;
   std::int64_t pairs = 0;
   if (cells_.build(bn, b_ids_, params_.r_cut()) >= 0)
@@ -643,7 +636,7 @@ void BellAdhesion::set_bonds(std::span<const std::int32_t> a_nodes,
 
 void BellAdhesion::form_all_bonds() {
   CAPSIM_CHECK(a_ && b_, "adhesion 'bell': form_all_bonds() before bind()");
-  const NodeSet &an = a_->nodes();
+  const NodeSet& an = a_->nodes();
   if (cells_.build(b_->nodes(), b_ids_, params_.r_cut()) >= 0)
     throw Error("adhesion 'bell': form_all_bonds(): non-finite substrate position");
   std::vector<std::int32_t> a, b;
@@ -656,18 +649,18 @@ void BellAdhesion::form_all_bonds() {
   set_bonds(a, b);
 }
 
-void BellAdhesion::drain_ruptures(std::vector<RuptureEvent> &out) {
+void BellAdhesion::drain_ruptures(std::vector<RuptureEvent>& out) {
   out.insert(out.end(), events_.begin(), events_.end());
   events_.clear();
 }
 
-void BellAdhesion::drain_events(EventTable &out) {
+void BellAdhesion::drain_events(EventTable& out) {
   out.stream = "ruptures";
-  out.columns = {"step [dt]",  "dx [dx]",           "dy [dx]",          "r [dx]",
+  out.columns = {"step [dt]",   "dx [dx]",          "dy [dx]",           "r [dx]",
                  "length [dx]", "capsule_node [1]", "substrate_node [1]"};
   out.rows.clear();
   out.rows.reserve(events_.size() * out.columns.size());
-  for (const RuptureEvent &e : events_)
+  for (const RuptureEvent& e : events_)
     out.rows.insert(out.rows.end(), {double(e.step), e.dx, e.dy, e.r, e.length, double(e.a_node),
                                      double(e.b_node)});
   events_.clear();
@@ -676,8 +669,8 @@ void BellAdhesion::drain_events(EventTable &out) {
 // ---------------------------------------------------------------------------------------
 // Reporting
 
-void BellAdhesion::report(GroupReport &report, const Units &units) const {
-  const BellParams &p = params_;
+void BellAdhesion::report(GroupReport& report, const Units& units) const {
+  const BellParams& p = params_;
   report.ok("k_off*dt", p.k_off, "off-rate of an unstressed Bell bond per fluid step (eq. 4)");
   const std::string on_meaning = "on-rate of an unstressed Bell bond per fluid step (eq. 5)";
   if (p.k_on > 0.05 || p.k_off > 0.05)
@@ -702,7 +695,7 @@ void BellAdhesion::report(GroupReport &report, const Units &units) const {
   report.ok("u_s/kappa", p.u_s_over_kappa, "repulsion strength [dx^2] (eq. 3; paper 14.4)");
 }
 
-void BellAdhesion::observe(Observables &out) const {
+void BellAdhesion::observe(Observables& out) const {
   out.add("bonds", "1", double(bond_count()));
   out.add("bonds_formed", "1", double(formed_total_ - formed_observed_));
   out.add("bonds_broken", "1", double(broken_total_ - broken_observed_));
@@ -719,14 +712,14 @@ void BellAdhesion::observe(Observables &out) const {
 
 std::size_t BellAdhesion::memory_bytes() const {
   std::size_t m = sizeof(*this) + cells_.memory_bytes();
-  for (const auto *v : {&a_ids_, &b_ids_, &a_local_of_, &b_local_of_, &bond_a_, &bond_b_,
+  for (const auto* v : {&a_ids_, &b_ids_, &a_local_of_, &b_local_of_, &bond_a_, &bond_b_,
                         &bond_b_local_, &off_, &next_a_, &next_b_, &next_b_local_, &next_count_})
     m += v->capacity() * sizeof(std::int32_t);
-  for (const Chunk &c : chunks_)
+  for (const Chunk& c : chunks_)
     m += sizeof(Chunk) + c.b_force.memory_bytes() +
          (c.next_b.capacity() + c.next_b_local.capacity()) * sizeof(std::int32_t) +
          c.events.capacity() * sizeof(RuptureEvent);
-  for (const Scratch &s : scratch_)
+  for (const Scratch& s : scratch_)
     m += s.memory_bytes();
   m += (events_.capacity() + pending_events_.capacity()) * sizeof(RuptureEvent);
   return m;

@@ -69,17 +69,17 @@ double d3q19_streaming_seconds(int nx, int ny, int nz, int threads, int steps) {
   std::vector<double> f(19 * n), g(19 * n);
   for (std::size_t k = 0; k < f.size(); ++k)
     f[k] = 1.0 + 1e-3 * double(k % 97);
-  auto stream = [&](const std::vector<double> &src, std::vector<double> &dst) {
+  auto stream = [&](const std::vector<double>& src, std::vector<double>& dst) {
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (int z = 0; z < nz; ++z)
       for (int q = 0; q < 19; ++q) {
         const int zs = (z - c[q][2] + nz) % nz;
-        const double *s = src.data() + std::size_t(q) * n;
-        double *d = dst.data() + std::size_t(q) * n;
+        const double* s = src.data() + std::size_t(q) * n;
+        double* d = dst.data() + std::size_t(q) * n;
         for (int y = 0; y < ny; ++y) {
           const int ys = (y - c[q][1] + ny) % ny;
-          const double *srow = s + (std::size_t(zs) * ny + std::size_t(ys)) * std::size_t(nx);
-          double *drow = d + (std::size_t(z) * ny + std::size_t(y)) * std::size_t(nx);
+          const double* srow = s + (std::size_t(zs) * ny + std::size_t(ys)) * std::size_t(nx);
+          double* drow = d + (std::size_t(z) * ny + std::size_t(y)) * std::size_t(nx);
           const int cx = c[q][0];
           // dst[x] = src[(x - cx) mod nx]
           if (cx == 0) {
@@ -120,15 +120,14 @@ struct Args {
   bool sweep = false;
 };
 
-int parse(const std::vector<std::string> &args, Args &a, std::ostream &out) {
+int parse(const std::vector<std::string>& args, Args& a, std::ostream& out) {
   for (std::size_t k = 0; k < args.size(); ++k) {
-    const std::string &s = args[k];
-    auto value = [&](int &v) {
-      if (k + 1 >= args.size())
-        return false;
+    const std::string& s = args[k];
+    auto value = [&](int& v) {
+      if (k + 1 >= args.size()) return false;
       try {
         v = std::stoi(args[++k]);
-      } catch (const std::exception &) {
+      } catch (const std::exception&) {
         return false;
       }
       return v >= 0;
@@ -157,7 +156,7 @@ int parse(const std::vector<std::string> &args, Args &a, std::ostream &out) {
   return 0;
 }
 
-void step_once(BellAdhesion &bell, PatchScene &scene, std::int64_t step, int threads) {
+void step_once(BellAdhesion& bell, PatchScene& scene, std::int64_t step, int threads) {
   const StepInfo info{step, 1.0, threads};
   scene.clear_forces();
   bell.compute_forces(info);
@@ -165,7 +164,7 @@ void step_once(BellAdhesion &bell, PatchScene &scene, std::int64_t step, int thr
 }
 
 /// Full fluid step (apply_boundaries + collide_stream), median of 5 blocks; seconds per step.
-double fluid_step_seconds(Fluid &fluid, int threads, int steps) {
+double fluid_step_seconds(Fluid& fluid, int threads, int steps) {
   std::int64_t step = 0;
   auto once = [&]() {
     const StepInfo info{step++, 1.0, threads};
@@ -186,7 +185,7 @@ double fluid_step_seconds(Fluid &fluid, int threads, int steps) {
   return blocks[2];
 }
 
-int timing(const Args &a, std::ostream &out, const BenchFluidFactory &make_fluid) {
+int timing(const Args& a, std::ostream& out, const BenchFluidFactory& make_fluid) {
   const int threads = resolve_threads(a.threads);
   const BellParams params{};
   PatchScene scene(a.patch, params.l_eq);
@@ -246,13 +245,15 @@ int timing(const Args &a, std::ostream &out, const BenchFluidFactory &make_fluid
   } else {
     fmt::print(out, "  D3Q19 fluid step:             not timed (lbm_d3q19 not registered)\n");
   }
-  fmt::print(out, "  adhesion / streaming:         {:9.3f}   (streaming copy: a lower bound on a "
-             "fluid step)\n", t_adh / t_ref);
+  fmt::print(out,
+             "  adhesion / streaming:         {:9.3f}   (streaming copy: a lower bound on a "
+             "fluid step)\n",
+             t_adh / t_ref);
   fmt::print(out, "  adhesion memory after warm-up: {:.2f} MB\n", double(mem_warm) / 1e6);
   return 0;
 }
 
-int sweep(const Args &a, std::ostream &out) {
+int sweep(const Args& a, std::ostream& out) {
   const int threads = resolve_threads(a.threads);
   const double values[] = {0.25, 0.5, 1.0, 2.1, 4.0, 8.0, 16.0};
   fmt::print(out, "capsim bench adhesion --sweep: equilibrium Bell bond count vs kappa_over_kT\n");
@@ -279,8 +280,8 @@ int sweep(const Args &a, std::ostream &out) {
     const CounterRng init(1, streams::initial_conditions);
     std::vector<std::int32_t> sa, sb;
     double expected = 0;
-    const auto &cn = scene.capsule.nodes();
-    const auto &sn = scene.substrate.nodes();
+    const auto& cn = scene.capsule.nodes();
+    const auto& sn = scene.substrate.nodes();
     for (std::size_t k = 0; k < pa.size(); ++k) {
       const auto i = std::size_t(pa[k]), j = std::size_t(pb[k]);
       const double r = std::hypot(cn.x[i] - sn.x[j], cn.y[i] - sn.y[j], cn.z[i] - sn.z[j]);
@@ -308,15 +309,14 @@ int sweep(const Args &a, std::ostream &out) {
 
 } // namespace
 
-int run_adhesion_benchmark(const std::vector<std::string> &args, std::ostream &out) {
+int run_adhesion_benchmark(const std::vector<std::string>& args, std::ostream& out) {
   return run_adhesion_benchmark(args, out, BenchFluidFactory{});
 }
 
-int run_adhesion_benchmark(const std::vector<std::string> &args, std::ostream &out,
-                           const BenchFluidFactory &fluid) {
+int run_adhesion_benchmark(const std::vector<std::string>& args, std::ostream& out,
+                           const BenchFluidFactory& fluid) {
   Args a;
-  if (const int rc = parse(args, a, out); rc != 0)
-    return rc;
+  if (const int rc = parse(args, a, out); rc != 0) return rc;
   return a.sweep ? sweep(a, out) : timing(a, out, fluid);
 }
 

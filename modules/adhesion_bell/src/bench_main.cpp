@@ -8,17 +8,17 @@
 #include <string>
 #include <vector>
 
-int main(int argc, char **argv) {
+int main(int argc, char** argv) {
   try {
     capsim::Registry registry;
     capsim::register_builtin_modules(registry);
-    const capsim::BenchmarkInfo *b = registry.benchmark("adhesion");
+    const capsim::BenchmarkInfo* b = registry.benchmark("adhesion");
     if (!b) {
       std::cerr << "capsim_bench_adhesion: benchmark 'adhesion' not registered\n";
       return 1;
     }
     return b->run(std::vector<std::string>(argv + 1, argv + argc), std::cout);
-  } catch (const std::exception &e) {
+  } catch (const std::exception& e) {
     std::cerr << "capsim_bench_adhesion: " << e.what() << '\n';
     return 1;
   }

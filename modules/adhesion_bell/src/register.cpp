@@ -8,7 +8,7 @@
 
 namespace capsim::modules {
 
-void register_adhesion_bell(Registry &registry) {
+void register_adhesion_bell(Registry& registry) {
   using adhesion::BellAdhesion;
   using adhesion::BellParams;
   ModuleInfo<Adhesion> info;
@@ -16,13 +16,13 @@ void register_adhesion_bell(Registry &registry) {
   info.summary = "Stochastic Bell-model bonds (Hookean, force-dependent rupture) with "
                  "exponential repulsion";
   info.schema = BellParams::schema();
-  info.create = [](const ParamSet &p, const BuildContext &ctx) -> std::unique_ptr<Adhesion> {
+  info.create = [](const ParamSet& p, const BuildContext& ctx) -> std::unique_ptr<Adhesion> {
     return std::make_unique<BellAdhesion>(BellParams::from(p), ctx.seed,
                                           ctx.key_path.empty() ? "adhesion" : ctx.key_path);
   };
   // Fixed part only: bond arrays grow with the contact (about 40 bytes per bond and 32 per
   // candidate pair), which is not known before the bodies are bound.
-  info.memory_estimate = [](const ParamSet &) { return sizeof(BellAdhesion); };
+  info.memory_estimate = [](const ParamSet&) { return sizeof(BellAdhesion); };
   info.doc =
       "Bonds between the adhesive nodes of body A (capsule) and body B (substrate; which of its "
       "nodes bind is set by the substrate's adhesive layer, 'top' or 'all'), paper eqs. 2-6.\n"
@@ -41,8 +41,8 @@ void register_adhesion_bell(Registry &registry) {
   // Reference fluid: looked up now (lbm_d3q19 registers first in the builtin list) and kept
   // by value, so the benchmark neither links the fluid module nor points into the registry.
   adhesion::BenchFluidFactory fluid;
-  if (const Registry::Entry *e = registry.find("lbm_d3q19"); e && e->kind == ModuleKind::Fluid) {
-    const ModuleInfo<Fluid> &lbm = registry.fluid("lbm_d3q19");
+  if (const Registry::Entry* e = registry.find("lbm_d3q19"); e && e->kind == ModuleKind::Fluid) {
+    const ModuleInfo<Fluid>& lbm = registry.fluid("lbm_d3q19");
     fluid = [create = lbm.create, schema = lbm.schema]() {
       BuildContext ctx;
       ctx.name = "fluid";
@@ -59,7 +59,7 @@ void register_adhesion_bell(Registry &registry) {
   registry.add_benchmark({"adhesion",
                           "Bell adhesion step with ~15,000 bonds vs the D3Q19 70x40x46 fluid step "
                           "and a streaming copy (--sweep: bond count vs kappa_over_kT)",
-                          [fluid](const std::vector<std::string> &args, std::ostream &out) {
+                          [fluid](const std::vector<std::string>& args, std::ostream& out) {
                             return adhesion::run_adhesion_benchmark(args, out, fluid);
                           }});
 }

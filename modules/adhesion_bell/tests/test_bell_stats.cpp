@@ -36,7 +36,7 @@ struct Pairs {
   PointBody a{"capsule"}, b{"substrate"};
   BellAdhesion bell;
   std::vector<double> r_of; // distance of pair k
-  Pairs(const BellParams &p, std::uint64_t seed, std::size_t n, const std::vector<double> &rs)
+  Pairs(const BellParams& p, std::uint64_t seed, std::size_t n, const std::vector<double>& rs)
       : bell(p, seed) {
     const auto side = static_cast<std::size_t>(std::ceil(std::sqrt(double(n))));
     for (std::size_t k = 0; k < n; ++k) {
@@ -77,13 +77,12 @@ TEST_CASE("lifetime of a bond at fixed extension is geometric with mean 1/w") {
   double sum = 0, sum2 = 0;
   std::vector<int> survive_counts(3, 0);
   const int checkpoints[3] = {25, 51, 100};
-  for (const auto &e : ev) {
+  for (const auto& e : ev) {
     const double L = double(e.step + 1);
     sum += L;
     sum2 += L * L;
     for (int c = 0; c < 3; ++c)
-      if (L > checkpoints[c])
-        ++survive_counts[std::size_t(c)];
+      if (L > checkpoints[c]) ++survive_counts[std::size_t(c)];
     CHECK(e.length == Approx(r));
   }
   const double mean = sum / double(n);
@@ -112,7 +111,7 @@ TEST_CASE("bound fraction at fixed extension matches the stationary state (sever
   const std::vector<double> rs = {1.0, 2.0, 2.5, 3.0, 3.5};
   const std::size_t n = 4000; // 800 pairs per distance
   Pairs s(p, 77, n, rs);
-  const BellRates &rates = s.bell.rates();
+  const BellRates& rates = s.bell.rates();
   double w_min = 1;
   for (double r : rs)
     w_min = std::min(w_min, rates.w_formation(r, 1) + rates.w_rupture(r, 1));
@@ -122,8 +121,7 @@ TEST_CASE("bound fraction at fixed extension matches the stationary state (sever
   std::vector<char> bonded(n);
   for (std::int64_t t = 0; t < burn + T; ++t) {
     s.step(t);
-    if (t < burn)
-      continue;
+    if (t < burn) continue;
     std::fill(bonded.begin(), bonded.end(), 0);
     for (std::int32_t i : s.bell.bond_nodes_a())
       bonded[std::size_t(i)] = 1;
@@ -159,7 +157,7 @@ TEST_CASE("small k dt: bound fraction approaches detailed balance k_f/(k_f+k_r)"
   // Start every pair from the stationary law so no burn-in is needed (its own stream).
   const CounterRng init(5, streams::initial_conditions);
   std::vector<std::int32_t> sa, sb;
-  const BellRates &rates = s.bell.rates();
+  const BellRates& rates = s.bell.rates();
   for (std::size_t k = 0; k < n; ++k) {
     const double kf = std::exp(rates.log_formation(s.r_of[k])),
                  kr = std::exp(rates.log_rupture(s.r_of[k]));
@@ -206,8 +204,7 @@ TEST_CASE("large k dt: the bound fraction follows eq. 6, not the continuous limi
   double occ = 0;
   for (std::int64_t t = 0; t < 20 + T; ++t) {
     s.step(t);
-    if (t >= 20)
-      occ += double(s.bell.bond_count());
+    if (t >= 20) occ += double(s.bell.bond_count());
   }
   const double got = occ / (double(n) * double(T));
   const double wf = s.bell.rates().w_formation(p.l_eq, 1), wr = s.bell.rates().w_rupture(p.l_eq, 1);
@@ -302,7 +299,7 @@ namespace {
 struct Patch {
   PointBody a{"capsule"}, b{"substrate"};
   BellAdhesion bell;
-  explicit Patch(const BellParams &p, std::uint64_t seed = 31337) : bell(p, seed) {
+  explicit Patch(const BellParams& p, std::uint64_t seed = 31337) : bell(p, seed) {
     const CounterRng j(99, streams::user);
     for (int y = 0; y < 24; ++y)
       for (int x = 0; x < 24; ++x)
@@ -334,11 +331,11 @@ struct History {
   std::vector<RuptureEvent> ruptures;
 };
 
-void record(Patch &s, History &h) {
+void record(Patch& s, History& h) {
   h.bonds.insert(h.bonds.end(), s.bell.bond_nodes_a().begin(), s.bell.bond_nodes_a().end());
   h.bonds.insert(h.bonds.end(), s.bell.bond_nodes_b().begin(), s.bell.bond_nodes_b().end());
   h.bonds.push_back(-1);
-  for (const auto *n : {&s.a.nodes(), &s.b.nodes()}) {
+  for (const auto* n : {&s.a.nodes(), &s.b.nodes()}) {
     h.forces.insert(h.forces.end(), n->fx.begin(), n->fx.end());
     h.forces.insert(h.forces.end(), n->fz.begin(), n->fz.end());
     h.positions.insert(h.positions.end(), n->z.begin(), n->z.end());
@@ -347,12 +344,11 @@ void record(Patch &s, History &h) {
   s.bell.drain_ruptures(h.ruptures);
 }
 
-bool same_bits(const std::vector<double> &x, const std::vector<double> &y) {
+bool same_bits(const std::vector<double>& x, const std::vector<double>& y) {
   return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(double)) == 0;
 }
-bool same_events(const std::vector<RuptureEvent> &x, const std::vector<RuptureEvent> &y) {
-  if (x.size() != y.size())
-    return false;
+bool same_events(const std::vector<RuptureEvent>& x, const std::vector<RuptureEvent>& y) {
+  if (x.size() != y.size()) return false;
   for (std::size_t k = 0; k < x.size(); ++k)
     if (x[k].step != y[k].step || x[k].a_node != y[k].a_node || x[k].b_node != y[k].b_node ||
         std::memcmp(&x[k].dx, &y[k].dx, sizeof(double)) != 0 ||
@@ -403,8 +399,7 @@ TEST_CASE("a restart from saved bonds and node state continues bit for bit") {
   History ref;
   for (std::int64_t t = 0; t < 200; ++t) {
     full.step(t, 2);
-    if (t >= 100)
-      record(full, ref);
+    if (t >= 100) record(full, ref);
     if (t == 99) { // events before the restart point are not compared
       full.bell.drain_ruptures(ref.ruptures);
       ref.ruptures.clear();
@@ -441,7 +436,7 @@ TEST_CASE("rupture events are relative to the contact centre and buffered with a
   PointBody a("capsule"), b("substrate");
   // Four bonds around (5, 7): midpoints at (5 +- 1, 7) and (5, 7 +- 2).
   const double pts[4][2] = {{4, 7}, {6, 7}, {5, 5}, {5, 9}};
-  for (const auto &q : pts) {
+  for (const auto& q : pts) {
     a.add(q[0], q[1], 2.0);
     b.add(q[0], q[1], 0.0);
   }
@@ -458,7 +453,7 @@ TEST_CASE("rupture events are relative to the contact centre and buffered with a
   REQUIRE(ev.size() == 3); // capacity 3: the fourth was dropped and counted
   Observables obs;
   bell.observe(obs);
-  const auto &names = obs.names();
+  const auto& names = obs.names();
   CHECK(obs.values()[std::size_t(std::find(names.begin(), names.end(), "ruptures_dropped") -
                                  names.begin())] == 1.0);
   CHECK(obs.values()[std::size_t(std::find(names.begin(), names.end(), "bonds_broken") -
@@ -467,7 +462,7 @@ TEST_CASE("rupture events are relative to the contact centre and buffered with a
   bell.observe(again);
   CHECK(again.values()[std::size_t(std::find(names.begin(), names.end(), "bonds_broken") -
                                    names.begin())] == 0.0);
-  for (const auto &e : ev) {
+  for (const auto& e : ev) {
     CHECK(e.step == 17);
     CHECK(e.length == Approx(2.0));
     CHECK(e.r == Approx(std::hypot(e.dx, e.dy)));

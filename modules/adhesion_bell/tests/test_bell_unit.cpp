@@ -20,7 +20,9 @@ using namespace capsim;
 using namespace capsim::adhesion;
 
 namespace {
-bool in_unit(double w) { return std::isfinite(w) && w >= 0.0 && w <= 1.0; }
+bool in_unit(double w) {
+  return std::isfinite(w) && w >= 0.0 && w <= 1.0;
+}
 
 // Deterministic pseudo-random coordinates (no dependence on <random> implementations).
 double hash01(std::uint64_t k) {
@@ -133,7 +135,7 @@ TEST_CASE("cell list finds exactly the pairs within the cut-off") {
     CellList cells;
     const auto ids = b.adhesive_nodes();
     REQUIRE(cells.build(b.nodes(), ids, rc) == -1);
-    for (const auto &q : queries) {
+    for (const auto& q : queries) {
       std::set<int> found, expected;
       cells.for_each_within(q[0], q[1], q[2],
                             [&](std::int32_t j, double dx, double dy, double dz, double r2) {
@@ -148,8 +150,7 @@ TEST_CASE("cell list finds exactly the pairs within the cut-off") {
         const auto i = std::size_t(ids[j]);
         const double dx = q[0] - b.nodes().x[i], dy = q[1] - b.nodes().y[i],
                      dz = q[2] - b.nodes().z[i];
-        if (dx * dx + dy * dy + dz * dz < rc * rc)
-          expected.insert(int(j));
+        if (dx * dx + dy * dy + dz * dz < rc * rc) expected.insert(int(j));
       }
       CHECK(found == expected);
     }
@@ -170,8 +171,7 @@ TEST_CASE("for_each_chunk covers every item once and rethrows errors") {
     CHECK(std::all_of(hits.begin(), hits.end(), [](int h) { return h == 1; }));
     CHECK_THROWS_AS(for_each_chunk(100, 10, threads,
                                    [](std::size_t k, std::size_t, std::size_t) {
-                                     if (k == 3)
-                                       throw Error("chunk 3 failed");
+                                     if (k == 3) throw Error("chunk 3 failed");
                                    }),
                     Error);
   }
@@ -197,7 +197,7 @@ namespace {
 struct OnePair {
   PointBody a{"capsule"}, b{"substrate"};
   BellAdhesion bell;
-  explicit OnePair(const BellParams &p, double r) : bell(p, 7) {
+  explicit OnePair(const BellParams& p, double r) : bell(p, 7) {
     a.add(0.3, -0.2, 1.0 + r);
     b.add(0.3, -0.2, 1.0);
     bell.bind(a, b);
@@ -300,7 +300,7 @@ TEST_CASE("set_bonds validates and round-trips") {
 }
 
 TEST_CASE("parameters: paper defaults, ranges, errors name the key") {
-  const Schema &s = BellParams::schema();
+  const Schema& s = BellParams::schema();
   const ParamSet ps = ParamSet::from(s, {});
   const BellParams p = BellParams::from(ps);
   CHECK(p.kappa == 3.0e-7);
@@ -313,10 +313,10 @@ TEST_CASE("parameters: paper defaults, ranges, errors name the key") {
   CHECK(p.l_s == 0.75);
   CHECK(s.find("r0_kappa_over_kT")->unit == "1/dx");
   CHECK(s.find("kappa_over_kT")->unit == "1/dx^2");
-  auto key_of = [](auto &&f) {
+  auto key_of = [](auto&& f) {
     try {
       f();
-    } catch (const ConfigError &e) {
+    } catch (const ConfigError& e) {
       return e.key_path();
     }
     return std::string("(no error)");
@@ -345,14 +345,14 @@ TEST_CASE("parameters: paper defaults, ranges, errors name the key") {
 TEST_CASE("registration: model 'bell' and benchmark 'adhesion'") {
   Registry reg;
   modules::register_adhesion_bell(reg);
-  const auto &info = reg.adhesion("bell");
+  const auto& info = reg.adhesion("bell");
   CHECK(info.summary.find("Bell") != std::string::npos);
   const BuildContext ctx{"adhesion[0]", "adhesion[0]", nullptr, 42, 1, nullptr};
   auto model = info.create(ParamSet::from(info.schema, {{"k_off", 3.3e-6}}), ctx);
   REQUIRE(model);
   CHECK(model->model() == "bell");
-  CHECK(dynamic_cast<BellAdhesion &>(*model).params().k_off == 3.3e-6);
-  const BenchmarkInfo *bench = reg.benchmark("adhesion");
+  CHECK(dynamic_cast<BellAdhesion&>(*model).params().k_off == 3.3e-6);
+  const BenchmarkInfo* bench = reg.benchmark("adhesion");
   REQUIRE(bench);
   std::ostringstream out;
   CHECK(bench->run({"--steps", "10", "--patch", "4", "--threads", "1"}, out) == 0);
@@ -367,12 +367,12 @@ TEST_CASE("observables and report") {
   s.step(0);
   Observables obs;
   s.bell.observe(obs);
-  const auto &n = obs.names();
-  for (const char *want :
+  const auto& n = obs.names();
+  for (const char* want :
        {"bonds", "bonds_formed", "bonds_broken", "bonds_formed_total", "bonds_broken_total",
         "pairs_in_range", "mean_bond_tension", "mean_bond_length", "energy", "ruptures_dropped"})
     CHECK(std::find(n.begin(), n.end(), want) != n.end());
-  const auto at = [&](const char *key) {
+  const auto at = [&](const char* key) {
     return obs.values()[std::size_t(std::find(n.begin(), n.end(), key) - n.begin())];
   };
   CHECK(at("mean_bond_length") == Approx(2.5));

@@ -14,7 +14,7 @@
 
 namespace capsim::adhesion {
 
-const Schema &MorseParams::schema() {
+const Schema& MorseParams::schema() {
   static const Schema s = [] {
     const double inf = std::numeric_limits<double>::infinity();
     Schema sc;
@@ -31,7 +31,7 @@ const Schema &MorseParams::schema() {
   return s;
 }
 
-MorseParams MorseParams::from(const ParamSet &p) {
+MorseParams MorseParams::from(const ParamSet& p) {
   MorseParams m;
   m.D = p.real("D");
   m.r0 = p.real("r0");
@@ -41,10 +41,10 @@ MorseParams MorseParams::from(const ParamSet &p) {
   return m;
 }
 
-void MorseParams::validate(const std::string &key_path) const {
-  const Schema &s = schema();
+void MorseParams::validate(const std::string& key_path) const {
+  const Schema& s = schema();
   ParamSet ps;
-  auto put = [&](const char *key, ParamValue v) { ps.set(*s.find(key), std::move(v), key_path); };
+  auto put = [&](const char* key, ParamValue v) { ps.set(*s.find(key), std::move(v), key_path); };
   put("D", D);
   put("r0", r0);
   put("lambda", lambda);
@@ -55,14 +55,14 @@ void MorseParams::validate(const std::string &key_path) const {
                       "the cut-off must lie beyond the well's minimum");
 }
 
-MorseAdhesion::MorseAdhesion(const MorseParams &params, const std::string &key_path)
+MorseAdhesion::MorseAdhesion(const MorseParams& params, const std::string& key_path)
     : params_((params.validate(key_path), params)), pot_(params_), key_path_(key_path) {}
 
-void MorseAdhesion::bind(ElasticBody &a, ElasticBody &b) {
+void MorseAdhesion::bind(ElasticBody& a, ElasticBody& b) {
   if (&a == &b)
     throw ConfigError(key_path_ + ".between", a.name(), "two different bodies", "",
                       "an adhesion joins a capsule and a substrate");
-  for (const ElasticBody *body : {&a, &b}) {
+  for (const ElasticBody* body : {&a, &b}) {
     std::vector<std::uint8_t> seen(body->nodes().size(), 0);
     for (std::int32_t i : body->adhesive_nodes()) {
       if (i < 0 || std::size_t(i) >= seen.size() || seen[std::size_t(i)]++)
@@ -78,17 +78,17 @@ void MorseAdhesion::bind(ElasticBody &a, ElasticBody &b) {
   chunks_.resize(chunk_count(a_ids_.size(), chunk_size));
 }
 
-void MorseAdhesion::compute_forces(const StepInfo &step) {
+void MorseAdhesion::compute_forces(const StepInfo& step) {
   CAPSIM_CHECK(a_ && b_, "adhesion 'morse': compute_forces() before bind()");
   if (const std::int64_t bad = cells_.build(b_->nodes(), b_ids_, pot_.r_cut); bad >= 0)
     throw NumericalInstability(step.step, "adhesion", "morse",
                                fmt::format("{} node {}", b_->name(), b_ids_[std::size_t(bad)]),
                                std::numeric_limits<double>::quiet_NaN(), "non-finite position");
-  NodeSet &an = a_->nodes();
+  NodeSet& an = a_->nodes();
   const MorsePotential pot = pot_;
   for_each_chunk(a_ids_.size(), chunk_size, resolve_threads(step.threads),
                  [&](std::size_t k, std::size_t begin, std::size_t end) {
-                   Chunk &c = chunks_[k];
+                   Chunk& c = chunks_[k];
                    c.b_force.clear();
                    c.energy = c.force = 0;
                    c.pairs = 0;
@@ -122,10 +122,10 @@ void MorseAdhesion::compute_forces(const StepInfo &step) {
                      an.fz[i] += fz;
                    }
                  });
-  NodeSet &bn = b_->nodes();
+  NodeSet& bn = b_->nodes();
   double e = 0, f = 0;
   std::int64_t pairs = 0;
-  for (const Chunk &c : chunks_) {
+  for (const Chunk& c : chunks_) {
     if (c.bad >= 0)
       throw NumericalInstability(step.step, "adhesion", "morse",
                                  fmt::format("{} node {}", a_->name(), c.bad),
@@ -140,7 +140,7 @@ void MorseAdhesion::compute_forces(const StepInfo &step) {
   mean_force_ = pairs > 0 ? f / double(pairs) : 0.0;
 }
 
-void MorseAdhesion::report(GroupReport &report, const Units &) const {
+void MorseAdhesion::report(GroupReport& report, const Units&) const {
   const double fmax = params_.D / (2 * params_.lambda);
   report.ok("morse D", params_.D, "well depth [m dx^2/dt^2]");
   report.ok("morse curvature", 2 * params_.D / (params_.lambda * params_.lambda),
@@ -154,7 +154,7 @@ void MorseAdhesion::report(GroupReport &report, const Units &) const {
     report.ok("morse cut-off jump", jump, meaning);
 }
 
-void MorseAdhesion::observe(Observables &out) const {
+void MorseAdhesion::observe(Observables& out) const {
   out.add("pairs_in_range", "1", double(pairs_));
   out.add("energy", "m*dx^2/dt^2", energy_);
   out.add("mean_pair_force", "m*dx/dt^2", mean_force_);
@@ -163,7 +163,7 @@ void MorseAdhesion::observe(Observables &out) const {
 std::size_t MorseAdhesion::memory_bytes() const {
   std::size_t m = sizeof(*this) + cells_.memory_bytes() +
                   (a_ids_.capacity() + b_ids_.capacity()) * sizeof(std::int32_t);
-  for (const Chunk &c : chunks_)
+  for (const Chunk& c : chunks_)
     m += sizeof(Chunk) + c.b_force.memory_bytes();
   return m;
 }
@@ -172,18 +172,18 @@ std::size_t MorseAdhesion::memory_bytes() const {
 
 namespace capsim::modules {
 
-void register_adhesion_morse(Registry &registry) {
+void register_adhesion_morse(Registry& registry) {
   using adhesion::MorseAdhesion;
   using adhesion::MorseParams;
   ModuleInfo<Adhesion> info;
   info.name = "morse";
   info.summary = "Energy-conserving Morse-potential adhesion (no bonds, no randomness)";
   info.schema = MorseParams::schema();
-  info.create = [](const ParamSet &p, const BuildContext &ctx) -> std::unique_ptr<Adhesion> {
+  info.create = [](const ParamSet& p, const BuildContext& ctx) -> std::unique_ptr<Adhesion> {
     return std::make_unique<MorseAdhesion>(MorseParams::from(p),
                                            ctx.key_path.empty() ? "adhesion" : ctx.key_path);
   };
-  info.memory_estimate = [](const ParamSet &) { return sizeof(MorseAdhesion); };
+  info.memory_estimate = [](const ParamSet&) { return sizeof(MorseAdhesion); };
   info.doc = "U(r) = D[(1 - exp(-(r - r0)/lambda))^2 - 1] between the adhesive nodes of body A "
              "and body B closer than r_cut; cutoff: shift_energy (U(r_cut) = 0, force jumps by "
              "-U'(r_cut)) or shift_force (U and force continuous). Stateless: the same seed "

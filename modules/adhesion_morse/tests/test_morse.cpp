@@ -65,13 +65,13 @@ TEST_CASE("Morse parameters: r_cut must exceed r0, errors name the key") {
   try {
     MorseAdhesion m(p, "adhesion[1]");
     FAIL("no ConfigError");
-  } catch (const ConfigError &e) {
+  } catch (const ConfigError& e) {
     CHECK(e.key_path() == "adhesion[1].r_cut");
   }
   p = MorseParams{};
   p.lambda = -1;
   CHECK_THROWS_AS(MorseAdhesion(p), ConfigError);
-  const Schema &s = MorseParams::schema();
+  const Schema& s = MorseParams::schema();
   CHECK_THROWS_AS(ParamSet::from(s, {{"cutoff", std::string("smooth")}}), ConfigError);
   CHECK(MorseParams::from(ParamSet::from(s, {{"cutoff", std::string("shift_force")}})).shift_force);
 }
@@ -79,7 +79,7 @@ TEST_CASE("Morse parameters: r_cut must exceed r0, errors name the key") {
 TEST_CASE("Morse: a single pair, registration, observables") {
   Registry reg;
   modules::register_adhesion_morse(reg);
-  const auto &info = reg.adhesion("morse");
+  const auto& info = reg.adhesion("morse");
   const BuildContext ctx{"adhesion[0]", "adhesion[0]", nullptr, 1, 1, nullptr};
   auto model = info.create(ParamSet::from(info.schema, {}), ctx);
   PointBody a("capsule"), b("substrate");

@@ -64,22 +64,24 @@ void copy_step(const double* src, double* dst, std::size_t block, int nx, int ny
       for (int x = 0; x < nx; ++x) {
         [&]<std::size_t... Q>(std::index_sequence<Q...>) {
           ((d[Q][x] = s[Q][x]), ...);
-        }(std::make_index_sequence<k::Q>{});
+        }
+        (std::make_index_sequence<k::Q>{});
       }
     }
 }
 
 // The copy with the kernel's software prefetching: chunks of 8 cells, the 19 source lines
 // k::kPrefetchRead doubles ahead and the 19 destination lines k::kPrefetchWrite ahead.
-void copy_step_prefetch(const double* src, double* dst, std::size_t block, int nx, int ny,
-                        int nz, int threads) {
+void copy_step_prefetch(const double* src, double* dst, std::size_t block, int nx, int ny, int nz,
+                        int threads) {
   const int px = nx + 2, py = ny + 2;
   std::ptrdiff_t off[k::Q];
   for (int q = 0; q < k::Q; ++q)
     off[q] = k::C[q][0] + std::ptrdiff_t(px) * (k::C[q][1] + std::ptrdiff_t(py) * k::C[q][2]);
 #define CAPSIM_LBM_ALL_Q(X)                                                                        \
-  X(0) X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11) X(12) X(13) X(14) X(15) X(16)     \
-      X(17) X(18)
+  X(0)                                                                                             \
+  X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11) X(12) X(13) X(14) X(15) X(16) X(17)     \
+      X(18)
 #define CAPSIM_LBM_PTR(q)                                                                          \
   const double* const s##q = src + q * block + i0 - off[q];                                        \
   double* const d##q = dst + q * block + i0;
@@ -133,8 +135,10 @@ int run_benchmark(const std::vector<std::string>& args, std::ostream& out) {
   int steps_override = 0, reps = 0;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
-    if (a == "--json") json = true;
-    else if (a == "--quick") quick = true;
+    if (a == "--json")
+      json = true;
+    else if (a == "--quick")
+      quick = true;
     else if ((a == "--steps" || a == "--reps") && i + 1 < args.size()) {
       int v = 0;
       if (!parse_int(args[++i], v)) {
@@ -150,19 +154,18 @@ int run_benchmark(const std::vector<std::string>& args, std::ostream& out) {
   }
   if (reps == 0) reps = quick ? 3 : 7;
 
-  std::vector<Case> cases = {{70, 40, 46, 1}, {70, 40, 46, 2}, {128, 128, 128, 1},
-                             {128, 128, 128, 2}};
+  std::vector<Case> cases = {
+      {70, 40, 46, 1}, {70, 40, 46, 2}, {128, 128, 128, 1}, {128, 128, 128, 2}};
   for (std::size_t ci = 0; ci < cases.size();) {
     const int nx = cases[ci].nx, ny = cases[ci].ny, nz = cases[ci].nz;
     const double cells = double(nx) * ny * nz;
     // About 0.25 s (quick: 0.05 s) of work per repetition at ~30 MLUPS.
-    const int steps = steps_override
-                          ? steps_override
-                          : std::max(2, int((quick ? 1.5e6 : 7.5e6) / cells));
-    const LbmD3Q19Params params{.nx = nx, .ny = ny, .nz = nz, .tau = 1.0,
-                                .top_wall_velocity = 1e-4};
-    LbmD3Q19 fluid(params);        // (a) nobody reads the fields
-    LbmD3Q19 fluid_read(params);   // (b) fields() after every step
+    const int steps =
+        steps_override ? steps_override : std::max(2, int((quick ? 1.5e6 : 7.5e6) / cells));
+    const LbmD3Q19Params params{
+        .nx = nx, .ny = ny, .nz = nz, .tau = 1.0, .top_wall_velocity = 1e-4};
+    LbmD3Q19 fluid(params);      // (a) nobody reads the fields
+    LbmD3Q19 fluid_read(params); // (b) fields() after every step
     const std::size_t block = k::padded_block(nx, ny, nz);
     std::vector<double> a(std::size_t(k::Q) * block, 1.0), b(std::size_t(k::Q) * block, 0.0);
     for (; ci < cases.size() && cases[ci].nx == nx && cases[ci].ny == ny && cases[ci].nz == nz;
@@ -246,8 +249,8 @@ int run_benchmark(const std::vector<std::string>& args, std::ostream& out) {
                          "\"ratio\": {:.3f}, \"fields_each_step_mlups\": {:.3f}, "
                          "\"fields_each_step_ratio\": {:.3f}, \"copy_plain_mlups\": {:.3f}, "
                          "\"copy_prefetch_mlups\": {:.3f}}}",
-                         c.nx, c.ny, c.nz, c.threads, c.mlups, c.copy(), c.ratio,
-                         c.fields_mlups, c.fields_ratio, c.copy_plain, c.copy_prefetch);
+                         c.nx, c.ny, c.nz, c.threads, c.mlups, c.copy(), c.ratio, c.fields_mlups,
+                         c.fields_ratio, c.copy_plain, c.copy_prefetch);
     }
     out << "]}\n";
   } else {
@@ -256,7 +259,8 @@ int run_benchmark(const std::vector<std::string>& args, std::ostream& out) {
                        reps);
     out << "# MLUPS: fields not read; +fields: fields() after every step; copy_MLUPS: the faster\n"
            "# of copy_plain (hardware prefetch) and copy_pf (the kernel's software prefetch);\n"
-           "# ratio: median over repetitions of copy time / fluid time, each pair run back to back\n";
+           "# ratio: median over repetitions of copy time / fluid time, each pair run back to "
+           "back\n";
     out << fmt::format("{:>12} {:>9} {:>7} {:>9} {:>11} {:>6} {:>9} {:>6} {:>10} {:>9}\n", "size",
                        "precision", "threads", "MLUPS", "copy_MLUPS", "ratio", "+fields", "ratio",
                        "copy_plain", "copy_pf");

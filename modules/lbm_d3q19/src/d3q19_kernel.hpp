@@ -15,16 +15,18 @@ namespace capsim::lbm::d3q19 {
 
 inline constexpr int Q = 19;
 inline constexpr int C[Q][3] = {
-    {0, 0, 0},                                                     // 0
-    {1, 0, 0},   {0, 1, 0},   {0, 0, 1},                           // 1..3
-    {1, 1, 0},   {1, -1, 0},  {1, 0, 1},  {1, 0, -1}, {0, 1, 1}, {0, 1, -1}, // 4..9
-    {-1, 0, 0},  {0, -1, 0},  {0, 0, -1},                          // 10..12
-    {-1, -1, 0}, {-1, 1, 0},  {-1, 0, -1}, {-1, 0, 1}, {0, -1, -1}, {0, -1, 1}, // 13..18
+    {0, 0, 0},                                                                 // 0
+    {1, 0, 0},   {0, 1, 0},  {0, 0, 1},                                        // 1..3
+    {1, 1, 0},   {1, -1, 0}, {1, 0, 1},   {1, 0, -1}, {0, 1, 1},   {0, 1, -1}, // 4..9
+    {-1, 0, 0},  {0, -1, 0}, {0, 0, -1},                                       // 10..12
+    {-1, -1, 0}, {-1, 1, 0}, {-1, 0, -1}, {-1, 0, 1}, {0, -1, -1}, {0, -1, 1}, // 13..18
 };
 inline constexpr double W0 = 1.0 / 3.0, W1 = 1.0 / 18.0, W2 = 1.0 / 36.0;
 inline constexpr double W[Q] = {W0, W1, W1, W1, W2, W2, W2, W2, W2, W2,
                                 W1, W1, W1, W2, W2, W2, W2, W2, W2};
-constexpr int opposite(int q) { return q == 0 ? 0 : (q <= 9 ? q + 9 : q - 9); }
+constexpr int opposite(int q) {
+  return q == 0 ? 0 : (q <= 9 ? q + 9 : q - 9);
+}
 
 /// Doubles per q block: the padded grid (one ghost layer each side) rounded to whole cache
 /// lines, plus one more line so that the 19 blocks never sit at a common power-of-two stride
@@ -51,22 +53,32 @@ template <bool kWrite>
 /// streams fed and the update runs at about half the copy rate.
 inline constexpr int kPrefetchRead = 32, kPrefetchWrite = 16;
 
-template <int a> [[gnu::always_inline]] inline double signed_term(double v) {
+template <int a>
+[[gnu::always_inline]] inline double signed_term(double v) {
   static_assert(a == 1 || a == -1);
-  if constexpr (a > 0) return v;
-  else return -v;
+  if constexpr (a > 0)
+    return v;
+  else
+    return -v;
 }
 
 /// c . v for the lattice vector (cx, cy, cz), with zero components dropped at compile time.
 template <int cx, int cy, int cz>
 [[gnu::always_inline]] inline double dot(double x, double y, double z) {
-  if constexpr (cx == 0 && cy == 0 && cz == 0) return 0.0;
-  else if constexpr (cy == 0 && cz == 0) return signed_term<cx>(x);
-  else if constexpr (cx == 0 && cz == 0) return signed_term<cy>(y);
-  else if constexpr (cx == 0 && cy == 0) return signed_term<cz>(z);
-  else if constexpr (cz == 0) return signed_term<cx>(x) + signed_term<cy>(y);
-  else if constexpr (cy == 0) return signed_term<cx>(x) + signed_term<cz>(z);
-  else return signed_term<cy>(y) + signed_term<cz>(z);
+  if constexpr (cx == 0 && cy == 0 && cz == 0)
+    return 0.0;
+  else if constexpr (cy == 0 && cz == 0)
+    return signed_term<cx>(x);
+  else if constexpr (cx == 0 && cz == 0)
+    return signed_term<cy>(y);
+  else if constexpr (cx == 0 && cy == 0)
+    return signed_term<cz>(z);
+  else if constexpr (cz == 0)
+    return signed_term<cx>(x) + signed_term<cy>(y);
+  else if constexpr (cy == 0)
+    return signed_term<cx>(x) + signed_term<cz>(z);
+  else
+    return signed_term<cy>(y) + signed_term<cz>(z);
 }
 
 /// Constants of one update, shared by all cells.

@@ -26,7 +26,7 @@ struct Result {
   double error = 0;   ///< case-specific, documented per case (relative)
   double seconds = 0; ///< wall time of the time loop
   std::int64_t steps = 0;
-  double extra = 0;   ///< case-specific (measured viscosity, ...)
+  double extra = 0; ///< case-specific (measured viscosity, ...)
 };
 
 inline double now_s() {
@@ -93,7 +93,8 @@ inline Result poiseuille_steady(int H, double tau) {
   const auto u = f.fields().ux;
   const double uc = g * H * H / (8.0 * nu);
   for (int z = 0; z < H; ++z)
-    r.error = std::max(r.error, std::abs(u[std::size_t(z)] - poiseuille_exact(z + 0.5, H, g, tau)) / uc);
+    r.error =
+        std::max(r.error, std::abs(u[std::size_t(z)] - poiseuille_exact(z + 0.5, H, g, tau)) / uc);
   for (int z = 0; z < H; ++z) {
     const double zp = z + 0.5;
     r.extra = std::max(r.extra, std::abs(u[std::size_t(z)] - g * zp * (H - zp) / (2.0 * nu)) / uc);
@@ -121,7 +122,8 @@ inline Result shear_wave(int L, double tau, double U = 1e-4) {
   auto amplitude = [&] {
     const auto u = f.fields().ux;
     double a = 0;
-    for (int z = 0; z < L; ++z) a += u[std::size_t(z)] * std::sin(kw * z);
+    for (int z = 0; z < L; ++z)
+      a += u[std::size_t(z)] * std::sin(kw * z);
     return 2.0 * a / L;
   };
   const double T = 1.0 / (nu * kw * kw);
@@ -148,14 +150,15 @@ inline Result shear_wave(int L, double tau, double U = 1e-4) {
 inline Result couette_startup(int H, double V = 1e-3) {
   const double tau = 1.0, nu = 1.0 / 6.0;
   const std::int64_t s0 = 7;
-  LbmD3Q19 f(LbmD3Q19Params{.nx = 1, .ny = 1, .nz = H, .tau = tau, .top_wall_velocity = V,
-                            .top_wall_start_step = s0});
+  LbmD3Q19 f(LbmD3Q19Params{
+      .nx = 1, .ny = 1, .nz = H, .tau = tau, .top_wall_velocity = V, .top_wall_start_step = s0});
   Result r{"couette_startup", H, tau};
   const std::int64_t n = std::int64_t(H) * H / 2;
   const double t0 = now_s();
   run_steps(f, 0, s0);
   double before = 0;
-  for (double v : f.fields().ux) before = std::max(before, std::abs(v));
+  for (double v : f.fields().ux)
+    before = std::max(before, std::abs(v));
   run_steps(f, s0, n);
   r.seconds = now_s() - t0;
   r.steps = s0 + n;

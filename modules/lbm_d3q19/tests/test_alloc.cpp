@@ -19,16 +19,20 @@ void* operator new(std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 using namespace capsim;
 
 TEST_CASE("Constructing the fluid allocates only its own arrays (= memory_estimate)",
           "[lbm][unit][memory]") {
-  for (auto p : {LbmD3Q19Params{.nx = 70, .ny = 40, .nz = 46},
-                 LbmD3Q19Params{.nx = 5, .ny = 3, .nz = 7, .bottom_wall = false,
-                                .top_wall = false}}) {
+  for (auto p :
+       {LbmD3Q19Params{.nx = 70, .ny = 40, .nz = 46},
+        LbmD3Q19Params{.nx = 5, .ny = 3, .nz = 7, .bottom_wall = false, .top_wall = false}}) {
     const std::size_t estimate = LbmD3Q19::memory_estimate(p);
     const std::size_t b0 = g_bytes, c0 = g_calls;
     LbmD3Q19 f(p);
@@ -45,8 +49,8 @@ TEST_CASE("Constructing the fluid allocates only its own arrays (= memory_estima
 }
 
 TEST_CASE("A time step allocates nothing", "[lbm][unit][memory]") {
-  LbmD3Q19 f(LbmD3Q19Params{.nx = 12, .ny = 10, .nz = 9, .top_wall_velocity = 1e-3,
-                            .body_force = {1e-6, 0, 0}});
+  LbmD3Q19 f(LbmD3Q19Params{
+      .nx = 12, .ny = 10, .nz = 9, .top_wall_velocity = 1e-3, .body_force = {1e-6, 0, 0}});
   f.cell_flags()[std::size_t(f.extent().index(5, 5, 4))] = cell_solid;
   BoundaryLinks links;
   links.resize(2);

@@ -24,7 +24,8 @@ struct Case {
     const GridExtent e = f.extent();
     auto flags = f.cell_flags();
     for (int y = 1; y < e.ny - 1; ++y)
-      for (int x = 2; x < 9; ++x) flags[std::size_t(e.index(x, y, 4))] = cell_solid;
+      for (int x = 2; x < 9; ++x)
+        flags[std::size_t(e.index(x, y, 4))] = cell_solid;
     for (int y = 1; y < e.ny - 1; ++y)
       for (int x = 2; x < 9; ++x)
         for (int q = 1; q < f.directions(); ++q) {
@@ -53,8 +54,13 @@ struct Case {
 };
 
 LbmD3Q19Params forced_box() {
-  return LbmD3Q19Params{.nx = 13, .ny = 6, .nz = 9, .tau = 0.7, .bottom_wall = false,
-                        .top_wall = false, .body_force = {2e-5, -1e-5, 5e-6}};
+  return LbmD3Q19Params{.nx = 13,
+                        .ny = 6,
+                        .nz = 9,
+                        .tau = 0.7,
+                        .bottom_wall = false,
+                        .top_wall = false,
+                        .body_force = {2e-5, -1e-5, 5e-6}};
 }
 
 // Bitwise comparison of the fields and of every population (ghost layer included).
@@ -127,7 +133,8 @@ TEST_CASE("Stale fields: observe, find_non_finite, reinitialise and cell_flags s
   every.f.observe(oa);
   rarely.f.observe(ob);
   REQUIRE(oa.values().size() == ob.values().size());
-  for (std::size_t i = 0; i < oa.values().size(); ++i) CHECK(oa.values()[i] == ob.values()[i]);
+  for (std::size_t i = 0; i < oa.values().size(); ++i)
+    CHECK(oa.values()[i] == ob.values()[i]);
 
   // find_non_finite() on a stale cache.
   for (std::int64_t n = 12; n < 15; ++n) {
@@ -142,8 +149,7 @@ TEST_CASE("Stale fields: observe, find_non_finite, reinitialise and cell_flags s
   // others keep the fields of the last update.
   const GridExtent e = every.f.extent();
   const std::int64_t cells[] = {e.index(0, 0, 0), e.index(11, 4, 7)};
-  const double rho[] = {1.01, 0.98}, ux[] = {1e-3, -2e-3}, uy[] = {0.0, 3e-4},
-               uz[] = {-5e-4, 0.0};
+  const double rho[] = {1.01, 0.98}, ux[] = {1e-3, -2e-3}, uy[] = {0.0, 3e-4}, uz[] = {-5e-4, 0.0};
   for (std::int64_t n = 15; n < 18; ++n) {
     every.step(n, 1);
     (void)every.f.fields();
@@ -201,7 +207,11 @@ TEST_CASE("Periodic x images: a disturbance at the box edge equals the shifted o
   // x0 = nx - 1 puts the disturbance (and its images) at the edge, with the rows written by
   // collide_stream and the cells written by reinitialise.
   const int nx = 11;
-  const LbmD3Q19Params p{.nx = nx, .ny = 3, .nz = 6, .tau = 0.75, .top_wall_velocity = 2e-3,
+  const LbmD3Q19Params p{.nx = nx,
+                         .ny = 3,
+                         .nz = 6,
+                         .tau = 0.75,
+                         .top_wall_velocity = 2e-3,
                          .body_force = {1e-5, 0.0, 0.0}};
   for (int x0 : {nx - 1, 0, 4}) {
     INFO("x0 " << x0);
@@ -227,13 +237,15 @@ TEST_CASE("Periodic x images: a disturbance at the box edge equals the shifted o
     for (int z = 0; z < e.nz; ++z)
       for (int y = 0; y < e.ny; ++y)
         for (int x = 0; x < nx; ++x) {
-          const auto ia = std::size_t(e.index(x, y, z)), ib = std::size_t(e.index((x + 1) % nx, y, z));
-          diff += (fa.rho[ia] != fb.rho[ib]) + (fa.ux[ia] != fb.ux[ib]) +
-                  (fa.uy[ia] != fb.uy[ib]) + (fa.uz[ia] != fb.uz[ib]);
+          const auto ia = std::size_t(e.index(x, y, z)),
+                     ib = std::size_t(e.index((x + 1) % nx, y, z));
+          diff += (fa.rho[ia] != fb.rho[ib]) + (fa.ux[ia] != fb.ux[ib]) + (fa.uy[ia] != fb.uy[ib]) +
+                  (fa.uz[ia] != fb.uz[ib]);
           for (int q = 0; q < LbmD3Q19::Q; ++q)
             diff += a.population(q, x, y, z) != b.population(q, (x + 1) % nx, y, z);
         }
     CHECK(diff == 0);
-    CHECK(fa.ux[std::size_t(e.index(x0, 1, 2))] != fa.ux[std::size_t(e.index((x0 + 5) % nx, 1, 2))]);
+    CHECK(fa.ux[std::size_t(e.index(x0, 1, 2))] !=
+          fa.ux[std::size_t(e.index((x0 + 5) % nx, 1, 2))]);
   }
 }

@@ -30,8 +30,8 @@ TEST_CASE("Paper shear cell 70x40x46: steady Couette profile and wall shear stre
   for (int z = 0; z < 46; ++z)
     for (int y = 0; y < 40; y += 13)
       for (int x = 0; x < 70; x += 23)
-        err = std::max(err, std::abs(u[std::size_t(f.extent().index(x, y, z))] -
-                                     V * (z + 0.5) / 46) / V);
+        err = std::max(
+            err, std::abs(u[std::size_t(f.extent().index(x, y, z))] - V * (z + 0.5) / 46) / V);
   const double mu = (tau - 0.5) / 3.0;
   const double fx = -f.top_wall_momentum()[0] / (70.0 * 40.0);
   std::printf("# paper box Couette: %lld steps, %.1f s (%.1f MLUPS, 2 threads), profile error "

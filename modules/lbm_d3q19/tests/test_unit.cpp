@@ -24,7 +24,8 @@ TEST_CASE("D3Q19 velocity set: weights, isotropy, opposites", "[lbm][unit]") {
     w += f.weight(q);
     for (int a = 0; a < 3; ++a) {
       m[a] += f.weight(q) * c[a];
-      for (int b = 0; b < 3; ++b) mm[a][b] += f.weight(q) * c[a] * c[b];
+      for (int b = 0; b < 3; ++b)
+        mm[a][b] += f.weight(q) * c[a] * c[b];
     }
     int found = 0; // exactly one opposite
     for (int p = 0; p < 19; ++p) {
@@ -36,7 +37,8 @@ TEST_CASE("D3Q19 velocity set: weights, isotropy, opposites", "[lbm][unit]") {
   CHECK(w == Approx(1.0).epsilon(1e-15));
   for (int a = 0; a < 3; ++a) {
     CHECK(std::abs(m[a]) < 1e-16);
-    for (int b = 0; b < 3; ++b) CHECK(mm[a][b] == Approx(a == b ? 1.0 / 3.0 : 0.0).margin(1e-16));
+    for (int b = 0; b < 3; ++b)
+      CHECK(mm[a][b] == Approx(a == b ? 1.0 / 3.0 : 0.0).margin(1e-16));
   }
   CHECK_THROWS_AS(f.direction(19), Error);
 }
@@ -45,9 +47,9 @@ TEST_CASE("Registry: lbm_d3q19 with full schema, factory, estimate, benchmark", 
   Registry reg;
   modules::register_lbm_d3q19(reg);
   const auto& info = reg.fluid("lbm_d3q19");
-  for (const char* key : {"nx", "ny", "nz", "tau", "rho0", "top_wall_velocity",
-                          "top_wall_start_step", "bottom_wall", "top_wall", "body_force",
-                          "mach_warning"}) {
+  for (const char* key :
+       {"nx", "ny", "nz", "tau", "rho0", "top_wall_velocity", "top_wall_start_step", "bottom_wall",
+        "top_wall", "body_force", "mach_warning"}) {
     const ParamSpec* s = info.schema.find(key);
     INFO(key);
     REQUIRE(s);
@@ -56,8 +58,8 @@ TEST_CASE("Registry: lbm_d3q19 with full schema, factory, estimate, benchmark", 
   CHECK(info.schema.find("tau")->min_exclusive);
   CHECK(info.schema.find("tau")->unit == "dt");
   CHECK(!info.doc.empty());
-  const ParamSet p = ParamSet::from(info.schema, {{"nx", 8}, {"ny", 4}, {"nz", 6}, {"tau", 0.9}},
-                                    "fluid");
+  const ParamSet p =
+      ParamSet::from(info.schema, {{"nx", 8}, {"ny", 4}, {"nz", 6}, {"tau", 0.9}}, "fluid");
   BuildContext ctx;
   ctx.key_path = "fluid";
   auto fluid = info.create(p, ctx);
@@ -105,9 +107,9 @@ TEST_CASE("tau <= 1/2 is refused with a ConfigError naming fluid.tau", "[lbm][st
   CHECK_THROWS_AS(LbmD3Q19(LbmD3Q19Params{.nx = 0}), ConfigError);
   CHECK_THROWS_AS(LbmD3Q19(LbmD3Q19Params{.rho0 = 0.0}), ConfigError);
   CHECK_THROWS_AS(LbmD3Q19(LbmD3Q19Params{.bottom_wall = false}), ConfigError);
-  CHECK_THROWS_AS(LbmD3Q19(LbmD3Q19Params{.top_wall_velocity = 1e-3, .bottom_wall = false,
-                                          .top_wall = false}),
-                  ConfigError);
+  CHECK_THROWS_AS(
+      LbmD3Q19(LbmD3Q19Params{.top_wall_velocity = 1e-3, .bottom_wall = false, .top_wall = false}),
+      ConfigError);
 }
 
 TEST_CASE("tau close to 1/2 runs and is reported as a warning", "[lbm][stability]") {
@@ -214,7 +216,8 @@ TEST_CASE("A runaway flow that stays finite is caught by the velocity limit", "[
     f.apply_boundaries(s, nullptr);
     f.collide_stream(s);
     const auto fl = f.fields();
-    for (std::size_t i = 0; i < fl.ux.size(); ++i) umax_seen = std::max(umax_seen, std::fabs(fl.ux[i]));
+    for (std::size_t i = 0; i < fl.ux.size(); ++i)
+      umax_seen = std::max(umax_seen, std::fabs(fl.ux[i]));
     if (f.find_non_finite() >= 0) caught_at = n + 1;
   }
   REQUIRE(caught_at > 0);
@@ -222,15 +225,16 @@ TEST_CASE("A runaway flow that stays finite is caught by the velocity limit", "[
   CHECK(umax_seen < 1.0 / std::sqrt(3.0) + 0.06);
   CHECK_THROWS_WITH(f.check_finite(caught_at), Catch::Contains("velocity_limit"));
   // The limit is a parameter: a looser one lets the same flow run longer.
-  LbmD3Q19 g(LbmD3Q19Params{.nx = 4, .ny = 4, .nz = 8, .tau = 0.51, .body_force = {0.05, 0, 0},
-                            .velocity_limit = 0.9});
+  LbmD3Q19 g(LbmD3Q19Params{
+      .nx = 4, .ny = 4, .nz = 8, .tau = 0.51, .body_force = {0.05, 0, 0}, .velocity_limit = 0.9});
   for (int n = 0; n < caught_at; ++n) {
     s.step = n;
     g.apply_boundaries(s, nullptr);
     g.collide_stream(s);
   }
   CHECK(g.find_non_finite() == -1);
-  CHECK_THROWS_WITH(LbmD3Q19(LbmD3Q19Params{.velocity_limit = 0.0}), Catch::Contains("fluid.velocity_limit"));
+  CHECK_THROWS_WITH(LbmD3Q19(LbmD3Q19Params{.velocity_limit = 0.0}),
+                    Catch::Contains("fluid.velocity_limit"));
 }
 
 TEST_CASE("NaN injected via reinitialise is found at once and after it spreads",
@@ -267,10 +271,11 @@ TEST_CASE("reinitialise sets equilibrium populations and fields", "[lbm][unit]")
     const auto c = f.direction(q);
     const double cu = c[0] * ux[0] + c[1] * uy[0] + c[2] * uz[0];
     const double usq = ux[0] * ux[0] + uy[0] * uy[0] + uz[0] * uz[0];
-    CHECK(v == Approx(f.weight(q) * rho[0] * (1 + 3 * cu + 4.5 * cu * cu - 1.5 * usq))
-                   .epsilon(1e-14));
+    CHECK(v ==
+          Approx(f.weight(q) * rho[0] * (1 + 3 * cu + 4.5 * cu * cu - 1.5 * usq)).epsilon(1e-14));
     m += v;
-    for (int a = 0; a < 3; ++a) j[a] += c[a] * v;
+    for (int a = 0; a < 3; ++a)
+      j[a] += c[a] * v;
   }
   CHECK(m == Approx(rho[0]).epsilon(1e-14));
   CHECK(j[0] == Approx(rho[0] * ux[0]).epsilon(1e-13));
@@ -283,12 +288,13 @@ TEST_CASE("reinitialise sets equilibrium populations and fields", "[lbm][unit]")
 }
 
 TEST_CASE("Top wall starts at top_wall_start_step, observe() reports", "[lbm][unit]") {
-  LbmD3Q19 f(LbmD3Q19Params{.nx = 2, .ny = 2, .nz = 8, .top_wall_velocity = 1e-3,
-                            .top_wall_start_step = 50});
+  LbmD3Q19 f(LbmD3Q19Params{
+      .nx = 2, .ny = 2, .nz = 8, .top_wall_velocity = 1e-3, .top_wall_start_step = 50});
   CHECK(f.top_wall_velocity(49) == 0.0);
   CHECK(f.top_wall_velocity(50) == 1e-3);
   lbm_cases::run_steps(f, 0, 50);
-  for (double u : f.fields().ux) CHECK(u == 0.0);
+  for (double u : f.fields().ux)
+    CHECK(u == 0.0);
   lbm_cases::run_steps(f, 50, 1);
   CHECK(f.fields().ux[std::size_t(f.extent().index(0, 0, 7))] > 0.0);
   Observables obs;

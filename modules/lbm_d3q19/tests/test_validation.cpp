@@ -61,7 +61,8 @@ TEST_CASE("Poiseuille flow with Guo forcing matches the exact BGK solution to ro
     }
     // Against the continuum no-slip parabola the same runs are NOT exact (next test case).
     std::printf("  tau %.3g: max deviation from the no-slip parabola / u_centre:", tau);
-    for (const auto& r : rs) std::printf(" %.4e", r.extra);
+    for (const auto& r : rs)
+      std::printf(" %.4e", r.extra);
     std::printf("\n");
   }
 }
@@ -134,12 +135,18 @@ namespace {
 // z = -1/2 and z = H - 1/2, the bottom at rest and the top moving at (V, 0, 0).
 LbmD3Q19 make_link_channel(int nx, int ny, int H, double tau, Vec3 force, BoundaryLinks& links,
                            double V) {
-  LbmD3Q19 f(LbmD3Q19Params{.nx = nx, .ny = ny, .nz = H + 1, .tau = tau, .bottom_wall = false,
-                            .top_wall = false, .body_force = force});
+  LbmD3Q19 f(LbmD3Q19Params{.nx = nx,
+                            .ny = ny,
+                            .nz = H + 1,
+                            .tau = tau,
+                            .bottom_wall = false,
+                            .top_wall = false,
+                            .body_force = force});
   auto flags = f.cell_flags();
   const GridExtent e = f.extent();
   for (int y = 0; y < ny; ++y)
-    for (int x = 0; x < nx; ++x) flags[std::size_t(e.index(x, y, H))] = cell_solid;
+    for (int x = 0; x < nx; ++x)
+      flags[std::size_t(e.index(x, y, H))] = cell_solid;
   links.clear();
   for (int y = 0; y < ny; ++y)
     for (int x = 0; x < nx; ++x)
@@ -166,8 +173,7 @@ TEST_CASE("BoundaryLinks: a plane of links reproduces the built-in moving wall",
   const double tau = 0.8, V = 1e-3;
   BoundaryLinks links;
   LbmD3Q19 viaLinks = make_link_channel(nx, ny, H, tau, {0, 0, 0}, links, V);
-  LbmD3Q19 walls(LbmD3Q19Params{.nx = nx, .ny = ny, .nz = H, .tau = tau,
-                                .top_wall_velocity = V});
+  LbmD3Q19 walls(LbmD3Q19Params{.nx = nx, .ny = ny, .nz = H, .tau = tau, .top_wall_velocity = V});
   const std::int64_t steps = settle_steps(H, tau);
   const double t0 = now_s();
   double max_diff = 0;
@@ -191,9 +197,10 @@ TEST_CASE("BoundaryLinks: a plane of links reproduces the built-in moving wall",
   }
   double err = 0;
   for (int z = 0; z < H; ++z)
-    err = std::max(err, std::abs(viaLinks.fields().ux[std::size_t(viaLinks.extent().index(1, 1, z))] -
-                                 V * (z + 0.5) / H) /
-                            V);
+    err =
+        std::max(err, std::abs(viaLinks.fields().ux[std::size_t(viaLinks.extent().index(1, 1, z))] -
+                               V * (z + 0.5) / H) /
+                          V);
   std::printf("\n# links vs built-in walls: %dx%dx%d, tau %.2f, %lld steps, %.3f s: max field "
               "difference %.3e, profile error %.3e\n",
               nx, ny, H, tau, static_cast<long long>(steps), now_s() - t0, max_diff, err);

@@ -14,21 +14,27 @@ int main(int argc, char** argv) {
   const bool full = argc > 1 && std::strcmp(argv[1], "--full") == 0;
   std::printf("case,resolution,tau,error,seconds,steps,extra\n");
   auto row = [](const Result& r) {
-    std::printf("%s,%d,%.6g,%.6e,%.6e,%lld,%.10e\n", r.name.c_str(), r.resolution, r.tau,
-                r.error, r.seconds, static_cast<long long>(r.steps), r.extra);
+    std::printf("%s,%d,%.6g,%.6e,%.6e,%lld,%.10e\n", r.name.c_str(), r.resolution, r.tau, r.error,
+                r.seconds, static_cast<long long>(r.steps), r.extra);
     std::fflush(stdout);
   };
   const std::initializer_list<int> channel = {8, 16, 32, 64};
   for (double tau : {0.6, 1.0, 1.5})
-    for (int H : channel) row(couette_steady(H, tau));
+    for (int H : channel)
+      row(couette_steady(H, tau));
   for (double tau : {0.6, 0.8, 1.0, 1.5})
-    for (int H : channel) row(poiseuille_steady(H, tau));
+    for (int H : channel)
+      row(poiseuille_steady(H, tau));
   for (double tau : {0.6, 1.0, 1.5})
-    for (int L : {8, 16, 32, 64, 128}) row(shear_wave(L, tau));
-  for (int H : {8, 16, 32, 64, 128}) row(couette_startup(H));
+    for (int L : {8, 16, 32, 64, 128})
+      row(shear_wave(L, tau));
+  for (int H : {8, 16, 32, 64, 128})
+    row(couette_startup(H));
   if (full) {
-    for (int L : {256, 512}) row(shear_wave(L, 1.0));
-    for (int H : {256}) row(couette_startup(H));
+    for (int L : {256, 512})
+      row(shear_wave(L, 1.0));
+    for (int H : {256})
+      row(couette_startup(H));
   }
   return 0;
 }

@@ -75,7 +75,8 @@ class ParamSet {
 public:
   ParamSet() = default;
   /// Builds and validates from C++ values; `path` prefixes key paths in error messages.
-  static ParamSet from(const Schema& schema, std::initializer_list<std::pair<std::string, ParamValue>> values,
+  static ParamSet from(const Schema& schema,
+                       std::initializer_list<std::pair<std::string, ParamValue>> values,
                        const std::string& path = "");
 
   /// Validates `value` against `spec` (type coercion Int->Real, range) and stores it.

@@ -28,8 +28,8 @@ namespace capsim {
 
 /// What a factory gets besides its parameters.
 struct BuildContext {
-  std::string name;      ///< instance name (body name, "fluid", "adhesion[0]", ...)
-  std::string key_path;  ///< scene key path of this module's section, for error messages
+  std::string name;     ///< instance name (body name, "fluid", "adhesion[0]", ...)
+  std::string key_path; ///< scene key path of this module's section, for error messages
   const Units* units = nullptr;
   std::uint64_t seed = 0;
   int threads = 1;
@@ -53,7 +53,7 @@ struct ModuleInfo {
 /// A benchmark a module offers to `capsim bench NAME`. It writes its report to `out` (the
 /// library never prints by itself) and returns a process exit code.
 struct BenchmarkInfo {
-  std::string name;    ///< "lbm", "solids", ...
+  std::string name; ///< "lbm", "solids", ...
   std::string summary;
   std::function<int(const std::vector<std::string>& args, std::ostream& out)> run;
 };
@@ -75,10 +75,14 @@ public:
   const BenchmarkInfo* benchmark(const std::string& name) const;
 
   /// Look-ups throw ConfigError at `key_path` listing the valid names when `name` is unknown.
-  const ModuleInfo<Fluid>& fluid(const std::string& name, const std::string& key_path = "fluid.model") const;
-  const ModuleInfo<ElasticBody>& body(const std::string& name, const std::string& key_path = "bodies.model") const;
-  const ModuleInfo<Coupling>& coupling(const std::string& name, const std::string& key_path = "coupling.model") const;
-  const ModuleInfo<Adhesion>& adhesion(const std::string& name, const std::string& key_path = "adhesion.model") const;
+  const ModuleInfo<Fluid>& fluid(const std::string& name,
+                                 const std::string& key_path = "fluid.model") const;
+  const ModuleInfo<ElasticBody>& body(const std::string& name,
+                                      const std::string& key_path = "bodies.model") const;
+  const ModuleInfo<Coupling>& coupling(const std::string& name,
+                                       const std::string& key_path = "coupling.model") const;
+  const ModuleInfo<Adhesion>& adhesion(const std::string& name,
+                                       const std::string& key_path = "adhesion.model") const;
 
   struct Entry {
     ModuleKind kind;

@@ -26,7 +26,8 @@ class CounterRng {
 public:
   using Philox = r123::Philox4x32;
   CounterRng(std::uint64_t seed, std::uint32_t stream) {
-    key_[0] = static_cast<std::uint32_t>(seed) ^ (static_cast<std::uint32_t>(seed >> 32) * 0x9E3779B9u);
+    key_[0] =
+        static_cast<std::uint32_t>(seed) ^ (static_cast<std::uint32_t>(seed >> 32) * 0x9E3779B9u);
     key_[1] = stream;
   }
 

@@ -43,10 +43,10 @@ struct RunConfig {
 };
 
 struct UnitsConfig {
-  double dx = 0.8e-6;       ///< [m]
-  double viscosity = 1e-6;  ///< kinematic [m^2/s]
-  double density = 1000.0;  ///< [kg/m^3]
-  double tau = 1.0;         ///< sets dt when the scene has no fluid (the fluid's tau wins)
+  double dx = 0.8e-6;      ///< [m]
+  double viscosity = 1e-6; ///< kinematic [m^2/s]
+  double density = 1000.0; ///< [kg/m^3]
+  double tau = 1.0;        ///< sets dt when the scene has no fluid (the fluid's tau wins)
   static const Schema& schema();
   static UnitsConfig from(const ParamSet& p);
 };
@@ -84,9 +84,11 @@ struct LoadLimits {
 /// applied before validation, with list items addressed by index or by name
 /// ("bodies.capsule.radius=10"). Throws ConfigError with the key path on any problem.
 Scene load_scene_file(const std::string& path, const Registry& registry,
-                      const std::vector<std::string>& overrides = {}, const LoadLimits& limits = {});
+                      const std::vector<std::string>& overrides = {},
+                      const LoadLimits& limits = {});
 Scene load_scene_string(const std::string& yaml, const Registry& registry,
-                        const std::vector<std::string>& overrides = {}, const LoadLimits& limits = {});
+                        const std::vector<std::string>& overrides = {},
+                        const LoadLimits& limits = {});
 
 /// The effective scene (every parameter, defaults included) as YAML.
 std::string to_yaml(const Scene& scene);

@@ -48,11 +48,11 @@ private:
 /// One dimensionless group (or key number) of a scene, with a verdict.
 struct Group {
   enum class Level { Ok, Warning };
-  std::string name;  ///< "tau", "Ma", "Re", "Ca", "Phi", "E", "k_off/gamma_dot", ...
+  std::string name; ///< "tau", "Ma", "Re", "Ca", "Phi", "E", "k_off/gamma_dot", ...
   double value = 0;
   std::string meaning; ///< what it is and how it was computed
   Level level = Level::Ok;
-  std::string advice;  ///< for warnings: why it is risky and what to change
+  std::string advice; ///< for warnings: why it is risky and what to change
 };
 
 /// Collected by the scheduler from every module (Fluid::report, ElasticBody::report, ...).

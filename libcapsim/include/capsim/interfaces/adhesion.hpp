@@ -21,9 +21,9 @@ namespace capsim {
 /// Discrete events a model records between output intervals (Bell: every bond rupture, with
 /// its position relative to the contact centre). Rows are flat: columns.size() values each.
 struct EventTable {
-  std::string stream;                ///< file stem: written to "<instance>.<stream>.csv"
-  std::vector<std::string> columns;  ///< "name [unit]"
-  std::vector<double> rows;          ///< row-major values
+  std::string stream;               ///< file stem: written to "<instance>.<stream>.csv"
+  std::vector<std::string> columns; ///< "name [unit]"
+  std::vector<double> rows;         ///< row-major values
   void clear() { rows.clear(); }
 };
 

@@ -12,8 +12,8 @@
 // substrate's top face).
 #pragma once
 
-#include <capsim/interfaces/common.hpp>
 #include <capsim/core/units.hpp>
+#include <capsim/interfaces/common.hpp>
 
 #include <algorithm>
 #include <cstddef>
@@ -26,14 +26,15 @@
 namespace capsim {
 
 struct NodeSet {
-  std::vector<double> x, y, z;    ///< positions [dx]
-  std::vector<double> vx, vy, vz; ///< velocities [dx/dt]
-  std::vector<double> fx, fy, fz; ///< external force accumulator [m dx/dt^2]
+  std::vector<double> x, y, z;     ///< positions [dx]
+  std::vector<double> vx, vy, vz;  ///< velocities [dx/dt]
+  std::vector<double> fx, fy, fz;  ///< external force accumulator [m dx/dt^2]
   std::vector<std::uint8_t> fixed; ///< 1: node held in place (e.g. substrate bottom layer)
 
   std::size_t size() const { return x.size(); }
   void resize(std::size_t n) {
-    for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz}) v->assign(n, 0.0);
+    for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz})
+      v->assign(n, 0.0);
     fixed.assign(n, 0);
   }
   void clear_forces() {
@@ -45,8 +46,8 @@ struct NodeSet {
 };
 
 struct Surface {
-  std::string name;          ///< "outer", "inner", "top", ...
-  int vertices_per_face = 3; ///< 3: triangles, 4: quads
+  std::string name;                ///< "outer", "inner", "top", ...
+  int vertices_per_face = 3;       ///< 3: triangles, 4: quads
   std::vector<std::int32_t> faces; ///< vertices_per_face node indices per face, fluid-side normal
   std::size_t face_count() const { return faces.size() / std::size_t(vertices_per_face); }
 };

@@ -15,8 +15,8 @@
 // per phase, never per cell or per link.
 #pragma once
 
-#include <capsim/interfaces/common.hpp>
 #include <capsim/core/units.hpp>
+#include <capsim/interfaces/common.hpp>
 
 #include <cstddef>
 #include <cstdint>
@@ -48,12 +48,24 @@ struct BoundaryLinks {
   std::vector<double> px, py, pz; ///< out: momentum given to the solid this step [m dx/dt]
   std::size_t size() const { return cell.size(); }
   void clear() {
-    cell.clear(); q.clear(); ux.clear(); uy.clear(); uz.clear();
-    px.clear(); py.clear(); pz.clear();
+    cell.clear();
+    q.clear();
+    ux.clear();
+    uy.clear();
+    uz.clear();
+    px.clear();
+    py.clear();
+    pz.clear();
   }
   void resize(std::size_t n) {
-    cell.resize(n); q.resize(n); ux.resize(n); uy.resize(n); uz.resize(n);
-    px.resize(n); py.resize(n); pz.resize(n);
+    cell.resize(n);
+    q.resize(n);
+    ux.resize(n);
+    uy.resize(n);
+    uz.resize(n);
+    px.resize(n);
+    py.resize(n);
+    pz.resize(n);
   }
 };
 

@@ -66,7 +66,7 @@ namespace capsim {
 class Registry;
 namespace modules {
 /// Registers adhesion model "bell" and benchmark "adhesion".
-void register_adhesion_bell(Registry &registry);
+void register_adhesion_bell(Registry& registry);
 } // namespace modules
 } // namespace capsim
 
@@ -87,19 +87,18 @@ struct BellParams {
   std::int64_t rupture_buffer = 1000000;
 
   double r_cut() const { return r_cut_factor * l_eq; }
-  static const Schema &schema();
+  static const Schema& schema();
   /// Reads a validated ParamSet.
-  static BellParams from(const ParamSet &p);
+  static BellParams from(const ParamSet& p);
   /// Throws ConfigError (key `key_path`.<key>) for any value outside its schema range.
-  void validate(const std::string &key_path = "adhesion") const;
+  void validate(const std::string& key_path = "adhesion") const;
 };
 
 /// w = 1 - exp(-exp(log_k_dt)): the per-step probability of an event of rate k, from
 /// log(k dt). Accurate for tiny k dt (expm1), exactly 1 for k dt > e^40 (no exp overflow),
 /// in [0, 1] for every input; NaN input gives 0.
 inline double step_probability(double log_k_dt) noexcept {
-  if (!(log_k_dt < 40.0))
-    return log_k_dt >= 40.0 ? 1.0 : 0.0;
+  if (!(log_k_dt < 40.0)) return log_k_dt >= 40.0 ? 1.0 : 0.0;
   return -std::expm1(-std::exp(log_k_dt));
 }
 
@@ -108,7 +107,7 @@ struct BellRates {
   double log_k_off, log_k_on; ///< log of the rates [1/dt] (-inf for a zero rate)
   double l_eq, s, q;          ///< s = r0 kappa/kT [1/dx], q = kappa/kT [1/dx^2]
 
-  explicit BellRates(const BellParams &p)
+  explicit BellRates(const BellParams& p)
       : log_k_off(std::log(p.k_off)), log_k_on(std::log(p.k_on)), l_eq(p.l_eq),
         s(p.r0_kappa_over_kT), q(p.kappa_over_kT) {}
   /// log k_r(r), eq. 4.
@@ -139,25 +138,25 @@ struct RuptureEvent {
 class BellAdhesion final : public Adhesion {
 public:
   /// Validates `params` (ConfigError names `key_path`.<key>).
-  BellAdhesion(const BellParams &params, std::uint64_t seed,
-               const std::string &key_path = "adhesion");
+  BellAdhesion(const BellParams& params, std::uint64_t seed,
+               const std::string& key_path = "adhesion");
 
   std::string_view model() const override { return "bell"; }
-  void bind(ElasticBody &a, ElasticBody &b) override;
-  void compute_forces(const StepInfo &step) override;
-  void apply_topology(const StepInfo &step) override;
+  void bind(ElasticBody& a, ElasticBody& b) override;
+  void compute_forces(const StepInfo& step) override;
+  void apply_topology(const StepInfo& step) override;
   /// Bond + repulsion energy of the configuration seen by the last compute_forces() (or by
   /// form_all_bonds()/set_bonds(), which evaluate it without forces).
   double energy() const override { return energy_; }
-  void report(GroupReport &report, const Units &units) const override;
+  void report(GroupReport& report, const Units& units) const override;
   /// bonds, bonds_formed / bonds_broken (since the previous observe() call), their running
   /// totals, pairs_in_range, mean_bond_tension (kappa (r - l_eq), positive when stretched),
   /// mean_bond_length, energy, ruptures_dropped.
-  void observe(Observables &out) const override;
+  void observe(Observables& out) const override;
   std::size_t memory_bytes() const override;
 
-  const BellParams &params() const { return params_; }
-  const BellRates &rates() const { return rates_; }
+  const BellParams& params() const { return params_; }
+  const BellRates& rates() const { return rates_; }
 
   // --- bond list (SoA, grouped by capsule node in adhesive-list order) -------------------
   std::size_t bond_count() const { return bond_a_.size(); }
@@ -175,10 +174,10 @@ public:
   /// Moves the buffered rupture events (oldest first) to the end of `out`; the buffer keeps
   /// its capacity. When more than rupture_buffer events pile up undrained, the newest are
   /// dropped and counted (ruptures_dropped).
-  void drain_ruptures(std::vector<RuptureEvent> &out);
+  void drain_ruptures(std::vector<RuptureEvent>& out);
   /// The Adhesion event interface: the same events as a table, stream "ruptures" (the output
   /// layer writes them to <instance>.ruptures.csv: the data of the paper's Fig. 8).
-  void drain_events(EventTable &out) override;
+  void drain_events(EventTable& out) override;
   std::size_t buffered_ruptures() const { return events_.size(); }
 
   // --- counters --------------------------------------------------------------------------
@@ -212,8 +211,8 @@ private:
     std::size_t memory_bytes() const;
   };
 
-  void process_chunk(Chunk &c, std::size_t begin, std::size_t end, const StepInfo &step,
-                     Scratch &scratch);
+  void process_chunk(Chunk& c, std::size_t begin, std::size_t end, const StepInfo& step,
+                     Scratch& scratch);
   void rebuild_offsets();
   void evaluate_energy_only();
 
@@ -224,8 +223,8 @@ private:
   std::uint32_t philox_key0_ = 0; // key word 0 of both streams (batched draws)
   std::string key_path_;
 
-  ElasticBody *a_ = nullptr;
-  ElasticBody *b_ = nullptr;
+  ElasticBody* a_ = nullptr;
+  ElasticBody* b_ = nullptr;
   std::vector<std::int32_t> a_ids_, b_ids_;           // adhesive node lists (local -> node)
   std::vector<std::int32_t> a_local_of_, b_local_of_; // node -> local (-1: not adhesive)
 
@@ -256,13 +255,13 @@ private:
 ///   --sweep           table of equilibrium bond count vs kappa_over_kT instead of timing
 ///   --sweep-steps N (6000)
 /// Writes a report to `out`; returns 0, or 2 for bad arguments.
-int run_adhesion_benchmark(const std::vector<std::string> &args, std::ostream &out);
+int run_adhesion_benchmark(const std::vector<std::string>& args, std::ostream& out);
 /// Builds the fluid whose full step (apply_boundaries + collide_stream) is the benchmark's
 /// reference: the paper's 70 x 40 x 46 box at tau = 1. Empty: only the streaming copy is timed.
 using BenchFluidFactory = std::function<std::unique_ptr<Fluid>()>;
 /// As above, also timing `fluid()`'s step in the same process (registration passes the
 /// "lbm_d3q19" factory when that module is registered before this one, as in the builtin list).
-int run_adhesion_benchmark(const std::vector<std::string> &args, std::ostream &out,
-                           const BenchFluidFactory &fluid);
+int run_adhesion_benchmark(const std::vector<std::string>& args, std::ostream& out,
+                           const BenchFluidFactory& fluid);
 
 } // namespace capsim::adhesion

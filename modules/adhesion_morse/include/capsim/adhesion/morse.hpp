@@ -52,7 +52,7 @@ namespace capsim {
 class Registry;
 namespace modules {
 /// Registers adhesion model "morse".
-void register_adhesion_morse(Registry &registry);
+void register_adhesion_morse(Registry& registry);
 } // namespace modules
 } // namespace capsim
 
@@ -65,10 +65,10 @@ struct MorseParams {
   double r_cut = 4.0;
   bool shift_force = false; ///< scene key `cutoff`: shift_energy (false) | shift_force (true)
 
-  static const Schema &schema();
-  static MorseParams from(const ParamSet &p);
+  static const Schema& schema();
+  static MorseParams from(const ParamSet& p);
   /// Throws ConfigError (key `key_path`.<key>) for a value out of range or r_cut <= r0.
-  void validate(const std::string &key_path = "adhesion") const;
+  void validate(const std::string& key_path = "adhesion") const;
 };
 
 /// The Morse pair potential with its cut-off treatment (an inlined evaluator: no virtual call
@@ -78,7 +78,7 @@ struct MorsePotential {
   double u_shift = 0, f_shift = 0; ///< U(r_cut) and, for shift_force, -U'(r_cut)
   bool shift_force = false;
 
-  explicit MorsePotential(const MorseParams &p)
+  explicit MorsePotential(const MorseParams& p)
       : D(p.D), r0(p.r0), lambda(p.lambda), r_cut(p.r_cut), shift_force(p.shift_force) {
     u_shift = raw_energy(r_cut);
     f_shift = shift_force ? raw_force(r_cut) : 0.0;
@@ -95,8 +95,7 @@ struct MorsePotential {
   }
   /// Energy and force with the cut-off treatment; zero for r >= r_cut.
   double energy(double r) const {
-    if (r >= r_cut)
-      return 0.0;
+    if (r >= r_cut) return 0.0;
     return raw_energy(r) - u_shift + (shift_force ? (r - r_cut) * f_shift : 0.0);
   }
   double force(double r) const { return r < r_cut ? raw_force(r) - f_shift : 0.0; }
@@ -106,21 +105,21 @@ struct MorsePotential {
 
 class MorseAdhesion final : public Adhesion {
 public:
-  MorseAdhesion(const MorseParams &params, const std::string &key_path = "adhesion");
+  MorseAdhesion(const MorseParams& params, const std::string& key_path = "adhesion");
 
   std::string_view model() const override { return "morse"; }
-  void bind(ElasticBody &a, ElasticBody &b) override;
-  void compute_forces(const StepInfo &step) override;
-  void apply_topology(const StepInfo &) override {} // stateless: no topology
+  void bind(ElasticBody& a, ElasticBody& b) override;
+  void compute_forces(const StepInfo& step) override;
+  void apply_topology(const StepInfo&) override {} // stateless: no topology
   /// Energy of the configuration seen by the last compute_forces().
   double energy() const override { return energy_; }
-  void report(GroupReport &report, const Units &units) const override;
+  void report(GroupReport& report, const Units& units) const override;
   /// pairs_in_range, energy, mean_pair_force (mean -dU/dr over pairs, positive = repulsive).
-  void observe(Observables &out) const override;
+  void observe(Observables& out) const override;
   std::size_t memory_bytes() const override;
 
-  const MorseParams &params() const { return params_; }
-  const MorsePotential &potential() const { return pot_; }
+  const MorseParams& params() const { return params_; }
+  const MorsePotential& potential() const { return pot_; }
   std::int64_t pairs_in_range() const { return pairs_; }
 
   static constexpr std::size_t chunk_size = 16;
@@ -134,8 +133,8 @@ private:
   MorseParams params_;
   MorsePotential pot_;
   std::string key_path_;
-  ElasticBody *a_ = nullptr;
-  ElasticBody *b_ = nullptr;
+  ElasticBody* a_ = nullptr;
+  ElasticBody* b_ = nullptr;
   std::vector<std::int32_t> a_ids_, b_ids_;
   CellList cells_;
   std::vector<Chunk> chunks_;

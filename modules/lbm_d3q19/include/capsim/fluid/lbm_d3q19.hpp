@@ -31,7 +31,8 @@
 //   velocity_limit       [dx/dt]   find_non_finite() flags cells with |u| above it (default c_s)
 //
 // YAML
-//   fluid: {model: lbm_d3q19, nx: 70, ny: 40, nz: 46, tau: 1.0, top_wall_velocity: 1.0e-4, top_wall_start_step: 150000}
+//   fluid: {model: lbm_d3q19, nx: 70, ny: 40, nz: 46, tau: 1.0, top_wall_velocity: 1.0e-4,
+//   top_wall_start_step: 150000}
 //
 // Implementation: pull (reversed-propagation) scheme, two lattices A/B swapped every step,
 // structure of arrays (19 q-major blocks of a padded grid with one ghost layer on every side),
@@ -75,7 +76,7 @@ struct LbmD3Q19Params {
   Vec3 body_force{0.0, 0.0, 0.0};
   double mach_warning = 0.1;
   double velocity_limit = 0.5773502691896258; ///< c_s: |u| above it stops the run
-  std::string key_path = "fluid"; ///< prefix of ConfigError key paths
+  std::string key_path = "fluid";             ///< prefix of ConfigError key paths
 
   /// Reads a ParamSet validated against LbmD3Q19::schema().
   static LbmD3Q19Params from(const ParamSet& p, const std::string& key_path = "fluid");
@@ -134,7 +135,8 @@ public:
 
 private:
   std::size_t pad_index(int x, int y, int z) const {
-    return std::size_t(x + 1) + std::size_t(px_) * (std::size_t(y + 1) + std::size_t(py_) * (z + 1));
+    return std::size_t(x + 1) +
+           std::size_t(px_) * (std::size_t(y + 1) + std::size_t(py_) * (z + 1));
   }
   void fill_periodic_halo(double* f, int threads) const;
   void apply_flat_wall(double* f, bool top, double uwx);
@@ -146,11 +148,11 @@ private:
 
   LbmD3Q19Params params_;
   int nx_, ny_, nz_;
-  int px_, py_, pz_;        // padded extents (one ghost layer each side)
-  std::size_t block_ = 0;   // doubles per q block (padded cells, rounded up)
+  int px_, py_, pz_;      // padded extents (one ghost layer each side)
+  std::size_t block_ = 0; // doubles per q block (padded cells, rounded up)
   bool z_periodic_ = false;
-  std::vector<double> f_[2];               // 19 q-major blocks each
-  int cur_ = 0;                            // f_[cur_] holds post-collision populations
+  std::vector<double> f_[2]; // 19 q-major blocks each
+  int cur_ = 0;              // f_[cur_] holds post-collision populations
   // Fields cache, unpadded, linear index x + nx*(y + ny*z). collide_stream writes it only when
   // the fields were read since the previous update (fields_wanted_); otherwise it marks it
   // stale and refresh_fields() recomputes it from f_[1 - cur_] (the source lattice of that
@@ -158,8 +160,8 @@ private:
   mutable std::vector<double> rho_, ux_, uy_, uz_;
   mutable bool fields_stale_ = false;
   mutable bool fields_wanted_ = false;
-  int refresh_threads_ = 1;                // thread count of the last update, for the refresh
-  std::vector<std::uint8_t> flags_;        // unpadded
+  int refresh_threads_ = 1;         // thread count of the last update, for the refresh
+  std::vector<std::uint8_t> flags_; // unpadded
   std::array<Vec3, 2> wall_p_{};
 };
 

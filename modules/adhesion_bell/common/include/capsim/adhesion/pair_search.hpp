@@ -43,7 +43,7 @@ public:
   /// Bins nodes.{x,y,z}[ids[j]] (j: local index). Cells have an edge >= `cutoff` along every
   /// axis with more than one cell. Returns -1, or the local index of the first node with a
   /// non-finite coordinate (nothing is binned then).
-  std::int64_t build(const NodeSet &nodes, std::span<const std::int32_t> ids, double cutoff) {
+  std::int64_t build(const NodeSet& nodes, std::span<const std::int32_t> ids, double cutoff) {
     const std::size_t n = ids.size();
     cutoff_ = cutoff;
     double lo[3] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
@@ -74,8 +74,7 @@ public:
       double total = 1;
       for (int d = 0; d < 3; ++d)
         total *= std::max(1.0, std::floor((hi[d] - lo[d]) / edge));
-      if (total <= max_cells)
-        break;
+      if (total <= max_cells) break;
       edge *= 1.5;
     }
     for (int d = 0; d < 3; ++d) {
@@ -115,9 +114,9 @@ public:
 
   /// Calls f(j, dx, dy, dz, r2) for every binned node j (local index) with r2 < cutoff^2,
   /// where (dx, dy, dz) = p - x_j. Visit order depends only on the binned positions.
-  template <class F> void for_each_within(double px, double py, double pz, F &&f) const {
-    if (start_.size() < 2)
-      return;
+  template <class F>
+  void for_each_within(double px, double py, double pz, F&& f) const {
+    if (start_.size() < 2) return;
     const double rc2 = cutoff_ * cutoff_;
     int lo[3], hi[3];
     const double p[3] = {px, py, pz};
@@ -125,8 +124,7 @@ public:
       const int c = query_coord(p[d], d);
       lo[d] = std::max(0, c - 1);
       hi[d] = std::min(dim_[d] - 1, c + 1);
-      if (lo[d] > hi[d])
-        return;
+      if (lo[d] > hi[d]) return;
     }
     for (int cz = lo[2]; cz <= hi[2]; ++cz)
       for (int cy = lo[1]; cy <= hi[1]; ++cy) {
@@ -137,8 +135,7 @@ public:
         for (std::size_t s = s0; s < s1; ++s) {
           const double dx = px - xs_[s], dy = py - ys_[s], dz = pz - zs_[s];
           const double r2 = dx * dx + dy * dy + dz * dz;
-          if (r2 < rc2)
-            f(local_[s], dx, dy, dz, r2);
+          if (r2 < rc2) f(local_[s], dx, dy, dz, r2);
         }
       }
   }
@@ -189,7 +186,7 @@ inline std::size_t chunk_count(std::size_t n, std::size_t chunk) {
 /// of a capsule). Chunk boundaries never depend on the thread count. The first exception a
 /// chunk throws is rethrown after the loop.
 template <class Body>
-void for_each_chunk(std::size_t n, std::size_t chunk, int threads, Body &&body) {
+void for_each_chunk(std::size_t n, std::size_t chunk, int threads, Body&& body) {
   const std::size_t nchunks = chunk_count(n, chunk);
   std::exception_ptr error;
   const int nt = std::max(1, threads);
@@ -200,12 +197,10 @@ void for_each_chunk(std::size_t n, std::size_t chunk, int threads, Body &&body) 
       body(std::size_t(k), b, std::min(n, b + chunk));
     } catch (...) {
 #pragma omp critical(capsim_adhesion_chunk_error)
-      if (!error)
-        error = std::current_exception();
+      if (!error) error = std::current_exception();
     }
   }
-  if (error)
-    std::rethrow_exception(error);
+  if (error) std::rethrow_exception(error);
 }
 
 /// Forces on body B's nodes recorded by one chunk, added later in chunk order.
@@ -246,7 +241,7 @@ struct ForceBuffer {
            (fx.capacity() + fy.capacity() + fz.capacity()) * sizeof(double);
   }
   /// Adds the recorded forces to out.f* (node indices are NodeSet indices).
-  void scatter(NodeSet &out) const {
+  void scatter(NodeSet& out) const {
     for (std::size_t k = 0; k < node.size(); ++k) {
       const auto i = static_cast<std::size_t>(node[k]);
       out.fx[i] += fx[k];
@@ -269,7 +264,7 @@ struct ExpRepulsion {
   /// -dU/dr [m dx/dt^2] (positive: pushes the nodes apart), for r < r_cut.
   double force(double r) const { return r < r_cut ? (u_s / l_s) * std::exp(-r / l_s) : 0.0; }
   /// Energy and force of one pair inside r_cut with a single exp() (the hot path).
-  void eval_inside(double r, double &energy_out, double &force_out) const {
+  void eval_inside(double r, double& energy_out, double& force_out) const {
     const double e = std::exp(-r / l_s);
     energy_out = u_s * e - cached_shift;
     force_out = (u_s / l_s) * e;
@@ -283,6 +278,8 @@ struct ExpRepulsion {
 };
 
 /// Threads a phase should use: StepInfo::threads, or OpenMP's default when it is <= 0.
-inline int resolve_threads(int threads) { return threads > 0 ? threads : omp_get_max_threads(); }
+inline int resolve_threads(int threads) {
+  return threads > 0 ? threads : omp_get_max_threads();
+}
 
 } // namespace capsim::adhesion

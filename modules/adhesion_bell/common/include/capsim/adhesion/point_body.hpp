@@ -32,7 +32,7 @@ public:
   }
   /// Appends a node; returns its index.
   std::int32_t add(double x, double y, double z) {
-    for (auto *v : {&nodes_.vx, &nodes_.vy, &nodes_.vz, &nodes_.fx, &nodes_.fy, &nodes_.fz})
+    for (auto* v : {&nodes_.vx, &nodes_.vy, &nodes_.vz, &nodes_.fx, &nodes_.fy, &nodes_.fz})
       v->push_back(0.0);
     nodes_.x.push_back(x);
     nodes_.y.push_back(y);
@@ -56,13 +56,11 @@ public:
   std::span<const std::int32_t> adhesive_nodes() const override { return adhesive_; }
   double node_mass() const override { return 1.0; }
   void check_stability(double) const override {}
-  void advance(const StepInfo &step) override {
-    if (!mobile)
-      return;
-    NodeSet &n = nodes_;
+  void advance(const StepInfo& step) override {
+    if (!mobile) return;
+    NodeSet& n = nodes_;
     for (std::size_t i = 0; i < n.size(); ++i) {
-      if (n.fixed[i])
-        continue;
+      if (n.fixed[i]) continue;
       n.vx[i] += step.dt * n.fx[i];
       n.vy[i] += step.dt * n.fy[i];
       n.vz[i] += step.dt * n.fz[i];
@@ -72,8 +70,8 @@ public:
     }
   }
   double elastic_energy() const override { return 0.0; }
-  void report(GroupReport &, const Units &) const override {}
-  void observe(Observables &) const override {}
+  void report(GroupReport&, const Units&) const override {}
+  void observe(Observables&) const override {}
   std::size_t memory_bytes() const override {
     return nodes_.memory_bytes() + adhesive_.capacity() * sizeof(std::int32_t);
   }
