@@ -27,6 +27,9 @@ if(TARGET capsim::lbm_d3q19)
   target_include_directories(capsim_coupling_validation PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   target_link_libraries(capsim_coupling_validation PRIVATE capsim::coupling_bounce_back
                         capsim::lbm_d3q19 capsim_warnings capsim_tuning)
+  if(TARGET capsim::lsm_shell)
+    target_link_libraries(capsim_coupling_validation PRIVATE capsim::lsm_shell)
+  endif()
 endif()
 
 if(CAPSIM_BUILD_TESTS)

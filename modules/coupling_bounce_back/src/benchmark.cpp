@@ -14,6 +14,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <limits>
+#include <numbers>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -70,7 +72,8 @@ public:
   std::string_view model() const override { return "frozen"; }
   std::span<const Surface> surfaces() const override { return surfaces_; }
   std::span<const std::int32_t> adhesive_nodes() const override { return {}; }
-  double node_mass() const override { return 1.0; }
+  // never moves: infinite inertia for the coupling's stability guard
+  double node_mass() const override { return std::numeric_limits<double>::infinity(); }
   void check_stability(double) const override {}
   void advance(const StepInfo&) override {}
   double elastic_energy() const override { return 0.0; }
@@ -130,6 +133,9 @@ int run_benchmark(const std::vector<std::string>& args, std::ostream& out) {
   body::ShellParams sp;
   sp.center = {35.0, 20.0, 8.5 + 1.5 + 12.5};
   sp.radius = 12.5;
+  // neutrally buoyant node mass 4 pi R^2 h/(3 * 642) = 3.06: node mass 1 is refused by the
+  // coupling's stability guard (docs/modules/coupling_bounce_back.md)
+  sp.integrator.mass = 4.0 * std::numbers::pi * 12.5 * 12.5 * 3.0 / (3.0 * 642.0);
   auto shell = std::make_unique<body::LsmShell>("capsule", sp, "bodies[0]");
   for (auto& v : shell->nodes().vx)
     v = drift;

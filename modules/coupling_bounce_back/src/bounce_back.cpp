@@ -63,8 +63,24 @@ struct ZCross {
   int sign; // +1 enters solid walking down (normal up), -1 leaves it
 };
 
+/// A crossing of a lattice segment with a triangle, before the flag test (cached for bodies
+/// whose nodes did not move since the last update).
+struct RawHit {
+  std::int64_t cf, cs; // cell on the fluid side, cell on the solid side
+  std::int32_t tri;
+  std::int8_t q, family;
+  double w[3];
+};
+
 struct BodyState {
   ElasticBody* body = nullptr;
+  // Static-body cache: positions of the last update; when they are bitwise the same, the
+  // body's solid cells and raw crossings are reused (only the flag tests are redone).
+  std::vector<double> cx, cy, cz;
+  bool cache_valid = false, unchanged = false;
+  std::vector<SolidRec> solid_cache;
+  std::vector<RawHit> hits;
+  std::array<std::vector<RawHit>, 9> fam_hits; // per-family lists (threaded rasterisation)
   std::vector<std::int32_t> tris;        // 3 node indices per triangle (quads split along 0-2)
   std::vector<std::uint8_t> tri_surface; // index of the surface each triangle belongs to
   bool closed = true;                    // every surface closed (each edge shared by two faces)
@@ -74,6 +90,7 @@ struct BodyState {
   bool imp_pending = false;
   std::array<double, 3> force{};
   std::size_t links = 0;
+  CouplingStability stab;
   // work arrays
   std::vector<Tri> tv;
   std::vector<ZCross> zc, zs;
@@ -135,6 +152,7 @@ BounceBackParams BounceBackParams::from(const ParamSet& p, const std::string& ke
   r.mass_correction_limit = p.real("mass_correction_limit");
   r.max_wall_mach = p.real("max_wall_mach");
   r.verify_links = p.boolean("verify_links");
+  r.check_stability = p.boolean("check_stability");
   r.key_path = key_path;
   return r;
 }
@@ -150,6 +168,9 @@ Schema bounce_back_schema() {
          "largest relative density change the correction gives one uncovered cell");
   s.real("max_wall_mach", 0.5, 0.0, 1.5, "1",
          "wall Mach number |u_w|/c_s at which the run stops with NumericalInstability", true);
+  s.boolean("check_stability", true,
+            "before the run, refuse node masses too light for the explicit coupling "
+            "(ConfigError naming bodies[i].mass and the smallest stable mass)");
   s.boolean("verify_links", false,
             "check that every fluid cell next to a solid cell has its link (diagnostic; adds "
             "18 look-ups per boundary cell)");
@@ -228,6 +249,22 @@ void BounceBack::bind(Fluid& fluid, std::span<ElasticBody* const> bodies) {
 
 // ------------------------------------------------------------------------------------------
 namespace {
+
+// Largest eigenvalue of the symmetric 3x3 matrix (xx, yy, zz, xy, xz, yz) (trigonometric form).
+double detail_max_eigen(const double* a) {
+  const double p1 = a[3] * a[3] + a[4] * a[4] + a[5] * a[5];
+  const double tr = a[0] + a[1] + a[2];
+  if (p1 <= 1e-300) return std::max({a[0], a[1], a[2]});
+  const double q = tr / 3.0;
+  const double p2 =
+      (a[0] - q) * (a[0] - q) + (a[1] - q) * (a[1] - q) + (a[2] - q) * (a[2] - q) + 2.0 * p1;
+  const double p = std::sqrt(p2 / 6.0);
+  const double b0 = (a[0] - q) / p, b1 = (a[1] - q) / p, b2 = (a[2] - q) / p;
+  const double b3 = a[3] / p, b4 = a[4] / p, b5 = a[5] / p;
+  const double det = b0 * (b1 * b2 - b5 * b5) - b3 * (b3 * b2 - b5 * b4) + b4 * (b3 * b5 - b1 * b4);
+  const double r = std::clamp(det / 2.0, -1.0, 1.0);
+  return q + 2.0 * p * std::cos(std::acos(r) / 3.0);
+}
 
 // Classification of one body: z-line crossings -> sorted per column -> solid cells.
 void classify_body(detail::BounceBackState& m, BodyState& s, std::uint16_t bi) {
@@ -331,8 +368,7 @@ void classify_body(detail::BounceBackState& m, BodyState& s, std::uint16_t bi) {
 }
 
 template <int F>
-void find_links_family(detail::BounceBackState& m, BodyState& s, std::uint16_t bi, BoundaryLinks& L,
-                       const std::uint8_t* flags) {
+void raw_hits_family(detail::BounceBackState& m, BodyState& s, std::vector<RawHit>& out) {
   constexpr detail::Family f = detail::kFamilies[F];
   const int nz = m.ext.nz;
   const int qplus = m.qdir[f.d[0] + 1][f.d[1] + 1][f.d[2] + 1];
@@ -356,32 +392,64 @@ void find_links_family(detail::BounceBackState& m, BodyState& s, std::uint16_t b
       auto coord = [&](int S, int k) { return h.U * f.alpha[k] + h.V * f.beta[k] + S * f.d[k]; };
       const int zf = coord(Sf, 2), zs = coord(Ss, 2);
       if (zf < 0 || zf >= nz || zs < 0 || zs >= nz) return; // the flat walls take it
-      const std::int64_t cf = m.wrap_cell(coord(Sf, 0), coord(Sf, 1), zf);
-      const std::int64_t cs = m.wrap_cell(coord(Ss, 0), coord(Ss, 1), zs);
-      const bool fluid_f = flags[cf] == cell_fluid, fluid_s = flags[cs] == cell_fluid;
-      if (!fluid_f) return;
-      if (fluid_s) { // crossed twice within one segment: decided after all surfaces
-        m.cand.push_back(
-            {std::min(cf, cs), std::max(cf, cs), F, (std::uint32_t(bi) << 8) | s.tri_surface[t]});
-        return;
-      }
-      std::uint32_t& bits = m.linkbits[std::size_t(cf)];
-      if (bits & (1u << q)) return; // another surface already links this segment
-      bits |= 1u << q;
-      L.cell.push_back(cf);
-      L.q.push_back(std::int8_t(q));
-      m.lbody.push_back(bi);
-      m.ln.insert(m.ln.end(), {tri.id[0], tri.id[1], tri.id[2]});
-      m.lw.insert(m.lw.end(), {h.l0, h.l1, h.l2});
-      ++s.links;
+      RawHit r;
+      r.cf = m.wrap_cell(coord(Sf, 0), coord(Sf, 1), zf);
+      r.cs = m.wrap_cell(coord(Ss, 0), coord(Ss, 1), zs);
+      r.tri = std::int32_t(t);
+      r.q = std::int8_t(q);
+      r.family = std::int8_t(F);
+      r.w[0] = h.l0;
+      r.w[1] = h.l1;
+      r.w[2] = h.l2;
+      out.push_back(r);
     });
   }
 }
 
-template <int... F>
+/// All 9 families of one body into s.hits, in family order. With threads > 1 the families are
+/// rasterised concurrently into their own lists and concatenated in family order, so the
+/// result (and the link order) is the same for any thread count.
+void raw_hits(detail::BounceBackState& m, BodyState& s, int threads) {
+  using Fn = void (*)(detail::BounceBackState&, BodyState&, std::vector<RawHit>&);
+  static constexpr Fn fns[9] = {raw_hits_family<0>, raw_hits_family<1>, raw_hits_family<2>,
+                                raw_hits_family<3>, raw_hits_family<4>, raw_hits_family<5>,
+                                raw_hits_family<6>, raw_hits_family<7>, raw_hits_family<8>};
+  if (threads <= 1 || s.tv.size() < 256) {
+    for (const Fn f : fns)
+      f(m, s, s.hits);
+    return;
+  }
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int F = 0; F < 9; ++F) {
+    s.fam_hits[std::size_t(F)].clear();
+    fns[F](m, s, s.fam_hits[std::size_t(F)]);
+  }
+  for (const auto& v : s.fam_hits)
+    s.hits.insert(s.hits.end(), v.begin(), v.end());
+}
+
+/// The flag tests on the raw crossings of one body, in their order: links, candidates.
 void find_links(detail::BounceBackState& m, BodyState& s, std::uint16_t bi, BoundaryLinks& L,
-                const std::uint8_t* flags, std::integer_sequence<int, F...>) {
-  (find_links_family<F>(m, s, bi, L, flags), ...);
+                const std::uint8_t* flags) {
+  for (const RawHit& r : s.hits) {
+    const bool fluid_f = flags[r.cf] == cell_fluid, fluid_s = flags[r.cs] == cell_fluid;
+    if (!fluid_f) continue;
+    if (fluid_s) { // crossed twice within one segment: decided after all surfaces
+      m.cand.push_back({std::min(r.cf, r.cs), std::max(r.cf, r.cs), r.family,
+                        (std::uint32_t(bi) << 8) | s.tri_surface[std::size_t(r.tri)]});
+      continue;
+    }
+    std::uint32_t& bits = m.linkbits[std::size_t(r.cf)];
+    if (bits & (1u << r.q)) continue; // another surface already links this segment
+    bits |= 1u << r.q;
+    L.cell.push_back(r.cf);
+    L.q.push_back(r.q);
+    m.lbody.push_back(bi);
+    const Tri& tri = s.tv[std::size_t(r.tri)];
+    m.ln.insert(m.ln.end(), {tri.id[0], tri.id[1], tri.id[2]});
+    m.lw.insert(m.lw.end(), {r.w[0], r.w[1], r.w[2]});
+    ++s.links;
+  }
 }
 
 } // namespace
@@ -423,8 +491,17 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
                                      why);
         }
     }
+    s.unchanged = s.cache_valid && std::equal(nd.x.begin(), nd.x.end(), s.cx.begin()) &&
+                  std::equal(nd.y.begin(), nd.y.end(), s.cy.begin()) &&
+                  std::equal(nd.z.begin(), nd.z.end(), s.cz.begin());
+    if (!s.unchanged) {
+      s.cx = nd.x;
+      s.cy = nd.y;
+      s.cz = nd.z;
+      s.cache_valid = true;
+    }
     const std::size_t nt = s.tv.size();
-    for (std::size_t t = 0; t < nt; ++t) {
+    for (std::size_t t = 0; t < nt && !s.unchanged; ++t) {
       Tri& tri = s.tv[t];
       for (int k = 0; k < 3; ++k) {
         const std::int32_t id = s.tris[3 * t + std::size_t(k)];
@@ -438,8 +515,16 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
 
   // 2. Solid cells of every body.
   m.cur.clear();
-  for (std::size_t bi = 0; bi < m.bodies.size(); ++bi)
-    classify_body(m, m.bodies[bi], std::uint16_t(bi));
+  for (std::size_t bi = 0; bi < m.bodies.size(); ++bi) {
+    BodyState& s = m.bodies[bi];
+    if (s.unchanged) {
+      m.cur.insert(m.cur.end(), s.solid_cache.begin(), s.solid_cache.end());
+      continue;
+    }
+    const std::size_t b0 = m.cur.size();
+    classify_body(m, s, std::uint16_t(bi));
+    s.solid_cache.assign(m.cur.begin() + std::ptrdiff_t(b0), m.cur.end());
+  }
 
   // 3. Transitions against the previous step's solid set.
   const std::span<std::uint8_t> flags = fluid.cell_flags();
@@ -558,7 +643,11 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
   for (std::size_t bi = 0; bi < m.bodies.size(); ++bi) {
     BodyState& s = m.bodies[bi];
     s.links = 0;
-    find_links(m, s, std::uint16_t(bi), L, fl, std::make_integer_sequence<int, 9>{});
+    if (!s.unchanged) {
+      s.hits.clear();
+      raw_hits(m, s, std::max(1, step.threads));
+    }
+    find_links(m, s, std::uint16_t(bi), L, fl);
   }
   m.pierced = 0;
   m.pierced_cell = -1;
@@ -659,6 +748,81 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
   stats_.links = n;
 
   if (m.first) {
+    // Explicit-coupling stability (see the header): per node the 3x3 tensor
+    // A_i = sum_links lambda_i 6 w_q rho_ref c_q c_q^T, its largest eigenvalue alpha_i.
+    const double nfl = double(m.ncell) - double(m.prev.size());
+    double mass0, p0x, p0y, p0z;
+    fluid.totals(mass0, p0x, p0y, p0z);
+    const double rho_ref = nfl > 0 ? mass0 / nfl : 1.0;
+    const double dt = step.dt > 0 ? step.dt : 1.0;
+    const double limit = stability_limit();
+    std::vector<double> A;
+    for (std::size_t bi = 0; bi < m.bodies.size(); ++bi) {
+      BodyState& s = m.bodies[bi];
+      A.assign(6 * s.nodes, 0.0);
+      for (std::size_t l = 0; l < n; ++l) {
+        if (m.lbody[l] != bi) continue;
+        const int q = L.q[l];
+        const double cq = 6.0 * m.w[q] * rho_ref;
+        const double c0 = m.c[q][0], c1 = m.c[q][1], c2 = m.c[q][2];
+        for (int k = 0; k < 3; ++k) {
+          const double g = cq * m.lw[3 * l + std::size_t(k)];
+          double* a = &A[6 * std::size_t(m.ln[3 * l + std::size_t(k)])];
+          a[0] += g * c0 * c0;
+          a[1] += g * c1 * c1;
+          a[2] += g * c2 * c2;
+          a[3] += g * c0 * c1;
+          a[4] += g * c0 * c2;
+          a[5] += g * c1 * c2;
+        }
+      }
+      const NodeSet& nd = s.body->nodes();
+      CouplingStability st;
+      double Atot[6] = {0, 0, 0, 0, 0, 0};
+      for (std::size_t i = 0; i < s.nodes; ++i) {
+        if (nd.fixed[i]) continue;
+        for (int k = 0; k < 6; ++k)
+          Atot[k] += A[6 * i + std::size_t(k)];
+        const double lam = detail_max_eigen(&A[6 * i]);
+        if (lam > st.alpha_max) {
+          st.alpha_max = lam;
+          st.node = std::int64_t(i);
+        }
+      }
+      st.alpha_body = detail_max_eigen(Atot);
+      st.mass = s.body->node_mass();
+      st.ratio =
+          st.mass > 0 ? st.alpha_max * dt / st.mass : std::numeric_limits<double>::infinity();
+      st.limit = limit;
+      st.min_mass = st.alpha_max * dt / limit;
+      s.stab = st;
+      if (p_.check_stability && !avg && st.alpha_max > 0 && std::isfinite(st.mass))
+        throw ConfigError(
+            key(p_, "average_two_steps"), "false", "true", "",
+            fmt::format("body '{}' (bodies[{}]) has free nodes on fluid links: without the "
+                        "two-step average the explicit coupling of lattice-spring nodes was "
+                        "measured unstable at every node mass tried (lsm_shell, alpha dt/m from "
+                        "3 down to 0.12; docs/modules/coupling_bounce_back.md). Use "
+                        "average_two_steps: true, or check_stability: false knowingly",
+                        s.body->name(), bi));
+      if (p_.check_stability && st.alpha_max > 0 && !(st.ratio <= limit))
+        throw ConfigError(
+            fmt::format("bodies[{}].mass", bi), fmt::format("{}", st.mass),
+            fmt::format(">= {:.4g}", st.min_mass), "m",
+            fmt::format(
+                "body '{}': node mass {} is too light for the explicit fluid coupling. Node {} "
+                "carries links whose moving-wall term returns a force -alpha u per step with "
+                "alpha = {:.4g} m/dt (largest eigenvalue of sum_links lambda 6 w_q rho c_q "
+                "c_q^T); alpha dt/m = {:.4g} exceeds the stable bound {:.4g} ({} x {:.3g} for "
+                "{}). Set bodies[{}].mass >= {:.4g} (neutrally buoyant: fluid density x shell "
+                "volume / nodes), or coupling.check_stability: false knowingly",
+                s.body->name(), st.mass, st.node, st.alpha_max, st.ratio, limit, kStabilitySafety,
+                avg ? 4.0 / 3.0 : 2.0,
+                avg ? "average_two_steps: true (4/3)" : "average_two_steps: false (2)", bi,
+                st.min_mass));
+    }
+  }
+  if (m.first) {
     double mass, px, py, pz;
     fluid.totals(mass, px, py, pz);
     stats_.mass_initial = mass;
@@ -749,6 +913,13 @@ std::array<double, 3> BounceBack::momentum_in_transit() const {
   return p;
 }
 
+const CouplingStability& BounceBack::stability(std::size_t b) const {
+  return impl_->bodies.at(b).stab;
+}
+double BounceBack::stability_limit() const {
+  return kStabilitySafety * (p_.average_two_steps ? 4.0 / 3.0 : 2.0) / kFluidFeedback;
+}
+
 double BounceBack::mass_drift() const {
   if (!impl_->fluid || stats_.mass_initial == 0) return 0.0;
   double mass, px, py, pz;
@@ -802,6 +973,8 @@ std::size_t BounceBack::memory_bytes() const {
           s.imp.capacity()) *
          8;
     b += (s.zc.capacity() + s.zs.capacity()) * sizeof(ZCross) + s.col_start.capacity() * 4;
+    b += s.hits.capacity() * sizeof(RawHit) + s.solid_cache.capacity() * sizeof(SolidRec);
+    b += (s.cx.capacity() + s.cy.capacity() + s.cz.capacity()) * 8;
   }
   return b;
 }

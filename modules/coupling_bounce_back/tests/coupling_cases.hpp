@@ -182,7 +182,7 @@ inline CouetteResult run_couette(double h, int nz = 20, double V = 0.01, double 
 
 // --- Free sphere in simple shear ----------------------------------------------------------
 struct ShearResult {
-  double omega_ratio, slip, seconds;
+  double omega_ratio, slip, seconds, body_ratio, body_limit;
   std::int64_t steps;
 };
 /// Couette cell (bottom wall at rest, top wall at V); a free neutrally buoyant rigid sphere at
@@ -194,7 +194,9 @@ inline ShearResult run_shear(int n, double a, double V = 0.02, std::int64_t step
   LbmD3Q19Params fp;
   fp.nx = fp.ny = fp.nz = n;
   fp.top_wall_velocity = V;
-  Sim s(fp, coupling::BounceBackParams{.average_two_steps = average});
+  // A rigid body's nodes move together: the per-node guard (independent node masses) does not
+  // apply; the whole-body criterion alpha_body dt / M < limit is checked by the caller.
+  Sim s(fp, coupling::BounceBackParams{.average_two_steps = average, .check_stability = false});
   const double zc = 0.5 * (n - 1);
   const double c0 = 0.5 * (n - 1) + 0.013;
   auto* sph = s.add(
@@ -233,6 +235,8 @@ inline ShearResult run_shear(int n, double a, double V = 0.02, std::int64_t step
   const double u_c = gamma * (zc + 0.5);
   // vorticity of u = gamma (z + 1/2) e_x is +gamma e_y: the torque-free sphere spins at +gamma/2
   r.omega_ratio = om / double(m) / (0.5 * gamma);
+  r.body_ratio = s.cpl->stability(0).alpha_body / vol;
+  r.body_limit = s.cpl->stability_limit();
   r.slip = (vx / double(m) - u_c) / u_c;
   r.steps = steps;
   r.seconds = seconds_since(t0);
@@ -240,3 +244,244 @@ inline ShearResult run_shear(int n, double a, double V = 0.02, std::int64_t step
 }
 
 } // namespace capsim::cbtest
+
+// --- Live lsm_shell capsule --------------------------------------------------------------
+#if __has_include(<capsim/body/lsm_shell.hpp>)
+#include <capsim/body/lsm_shell.hpp>
+namespace capsim::cbtest {
+struct CapsuleResult {
+  double omega_ratio = 0, slip = 0, vz = 0, rdev = 0, ratio = 0, limit = 0, min_mass = 0;
+  double mass = 0, seconds = 0;
+  std::int64_t steps = 0;
+};
+/// Neutrally buoyant mass per node of a shell: fluid density (1) x shell volume / all nodes.
+inline double shell_neutral_mass(double R, int layers, double spacing, int subdivisions) {
+  const double Ri = R - (layers - 1) * spacing;
+  const double nodes = double(layers) * (10.0 * std::pow(4.0, subdivisions) + 2.0);
+  return 4.0 / 3.0 * std::numbers::pi * (R * R * R - Ri * Ri * Ri) / nodes;
+}
+/// lsm_shell capsule (3 layers, spacing 1.5) centred in an n^3 Couette cell (bottom wall at
+/// rest, top wall at V); fluid inside and outside started in the linear profile, the shell at
+/// rest. Mean over the second half of `steps` of Omega_y/(gamma/2), (V_x - u(z_c))/u(z_c), and
+/// the largest |r - R0|/R0 of the outer layer seen. mass <= 0: the neutrally buoyant mass.
+inline CapsuleResult run_capsule_shear(int n, double R, int subdivisions, double k, double mass,
+                                       double V = 0.02, std::int64_t steps = 3000,
+                                       bool average = true, int substeps = 1, bool guard = true) {
+  const auto t0 = std::chrono::steady_clock::now();
+  LbmD3Q19Params fp;
+  fp.nx = fp.ny = fp.nz = n;
+  fp.top_wall_velocity = V;
+  Sim s(fp, coupling::BounceBackParams{.average_two_steps = average, .check_stability = guard});
+  const double zc = 0.5 * (n - 1);
+  body::ShellParams sp;
+  sp.center = {0.5 * (n - 1) + 0.013, 0.5 * (n - 1) - 0.021, zc};
+  sp.radius = R;
+  sp.subdivisions = subdivisions;
+  sp.k = k;
+  sp.integrator.mass = mass > 0 ? mass : shell_neutral_mass(R, 3, 1.5, subdivisions);
+  sp.integrator.substeps = substeps;
+  auto* sh = s.add(std::make_unique<body::LsmShell>("capsule", sp, "bodies[0]"));
+  const double gamma = V / n;
+  {
+    const auto e = s.fluid->extent();
+    std::vector<std::int64_t> cells;
+    std::vector<double> rho, ux, uy, uz;
+    for (int z = 0; z < n; ++z)
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+          cells.push_back(e.index(x, y, z));
+          rho.push_back(1.0);
+          ux.push_back(gamma * (z + 0.5));
+          uy.push_back(0);
+          uz.push_back(0);
+        }
+    s.fluid->reinitialise(cells, rho, ux, uy, uz);
+  }
+  CapsuleResult r;
+  r.mass = sp.integrator.mass;
+  r.steps = steps;
+  s.start(); // throws ConfigError bodies[0].mass when too light
+  const auto& st = s.cpl->stability(0);
+  r.ratio = st.ratio;
+  r.limit = st.limit;
+  r.min_mass = st.min_mass;
+  const auto& nd = sh->nodes();
+  const std::size_t np = sh->nodes_per_layer(), N = nd.size();
+  auto measure = [&](double& om, double& vx, double& vz, double& rdev) {
+    double c[3] = {0, 0, 0}, v[3] = {0, 0, 0};
+    for (std::size_t i = 0; i < N; ++i) {
+      c[0] += nd.x[i], c[1] += nd.y[i], c[2] += nd.z[i];
+      v[0] += nd.vx[i], v[1] += nd.vy[i], v[2] += nd.vz[i];
+    }
+    for (double& a : c)
+      a /= double(N);
+    for (double& a : v)
+      a /= double(N);
+    double L = 0, I = 0;
+    for (std::size_t i = 0; i < N; ++i) {
+      const double x = nd.x[i] - c[0], z = nd.z[i] - c[2];
+      L += z * (nd.vx[i] - v[0]) - x * (nd.vz[i] - v[2]);
+      I += x * x + z * z;
+    }
+    om = L / I;
+    vx = v[0];
+    vz = v[2];
+    for (std::size_t i = 0; i < np; ++i) {
+      const double d = std::hypot(nd.x[i] - c[0], nd.y[i] - c[1], nd.z[i] - c[2]);
+      rdev = std::max(rdev, std::abs(d - R) / R);
+    }
+  };
+  s.run(steps / 2);
+  double om = 0, vx = 0, vz = 0;
+  const std::int64_t m = steps - steps / 2;
+  for (std::int64_t i = 0; i < m; i += 10) {
+    s.run(10);
+    double o, a, b;
+    measure(o, a, b, r.rdev);
+    om += o;
+    vx += a;
+    vz += b;
+  }
+  const double cnt = double((m + 9) / 10);
+  const double u_c = gamma * (zc + 0.5);
+  r.omega_ratio = om / cnt / (0.5 * gamma);
+  r.slip = (vx / cnt - u_c) / u_c;
+  r.vz = vz / cnt;
+  r.seconds = seconds_since(t0);
+  return r;
+}
+} // namespace capsim::cbtest
+#endif
+
+// --- Couette flow over a real lsm_substrate held in place ------------------------------------
+#if __has_include(<capsim/body/lsm_substrate.hpp>)
+#include <capsim/body/lsm_substrate.hpp>
+namespace capsim::cbtest {
+/// As run_couette, with the plate replaced by an lsm_substrate (nz_s layers, spacing 1, origin
+/// z0 so the top surface is at z0 + nz_s - 1) whose nodes are all held in place (fixed).
+inline CouetteResult run_couette_substrate(double z0, int nz_s = 4, int nz = 20, double V = 0.01,
+                                           std::int64_t steps = 12000) {
+  const auto t0 = std::chrono::steady_clock::now();
+  LbmD3Q19Params fp;
+  fp.nx = 6;
+  fp.ny = 5;
+  fp.nz = nz;
+  fp.top_wall_velocity = V;
+  Sim s(fp);
+  body::SubstrateParams sp;
+  sp.nx = fp.nx + 2; // nodes -0.5 .. nx + 0.5: the top surface spans the periodic box
+  sp.ny = fp.ny + 2;
+  sp.nz = nz_s;
+  sp.origin = {-0.5, -0.5, z0};
+  auto* sub = s.add(std::make_unique<body::LsmSubstrate>("substrate", sp, "bodies[0]"));
+  std::fill(sub->nodes().fixed.begin(), sub->nodes().fixed.end(), std::uint8_t(1));
+  s.start();
+  s.run(steps);
+  const auto f = s.fluid->fields();
+  const double top = nz - 0.5;
+  const auto e = s.fluid->extent();
+  const double u1 = f.ux[std::size_t(e.index(2, 2, nz - 1))];
+  const double u2 = f.ux[std::size_t(e.index(2, 2, nz - 2))];
+  CouetteResult r;
+  r.height = z0 + (nz_s - 1);
+  r.wall_fit = top - V / (u1 - u2);
+  r.wall_expected = std::ceil(r.height) - 0.5;
+  r.max_dev = 0;
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < fp.ny; ++y)
+      for (int x = 0; x < fp.nx; ++x) {
+        const auto c = std::size_t(e.index(x, y, z));
+        if (f.flags[c] != cell_fluid) continue;
+        const double ex = V * (z - r.wall_fit) / (top - r.wall_fit);
+        r.max_dev = std::max(r.max_dev, std::abs(f.ux[c] - ex) / V);
+      }
+  r.seconds = seconds_since(t0);
+  return r;
+}
+} // namespace capsim::cbtest
+#endif
+
+// --- Breathing oscillation of a fluid-filled lsm_shell capsule ----------------------------
+#if __has_include(<capsim/body/lsm_shell.hpp>)
+namespace capsim::cbtest {
+struct BreathingResult {
+  double omega = 0, decrement = 0; // angular frequency [1/dt], log decrement per period
+  double amp0 = 0, total_mass = 0, Ri = 0;
+  int periods = 0;
+  double seconds = 0;
+};
+/// Shell (3 layers, spacing 1.5) expanded radially by eps (all nodes scaled about the centre),
+/// released at rest; r(t) = mean distance of the outer layer from the centre of mass. fluid:
+/// in a fully periodic n^3 D3Q19 box (fluid inside and outside, initially at rest), else in
+/// vacuum. Frequency from the mean spacing of the upward crossings of r - mean(r), log decrement
+/// from successive maxima.
+inline BreathingResult run_breathing(bool fluid, int n, double R, int sub, double k, double mass,
+                                     double eps, std::int64_t steps) {
+  const auto t0 = std::chrono::steady_clock::now();
+  body::ShellParams sp;
+  sp.center = {0.5 * (n - 1) + 0.013, 0.5 * (n - 1) - 0.021, 0.5 * (n - 1) + 0.007};
+  sp.radius = R;
+  sp.subdivisions = sub;
+  sp.k = k;
+  sp.integrator.mass = mass;
+  LbmD3Q19Params fp;
+  fp.nx = fp.ny = fp.nz = n;
+  fp.bottom_wall = fp.top_wall = false;
+  Sim s(fp);
+  auto own = std::make_unique<body::LsmShell>("capsule", sp, "bodies[0]");
+  body::LsmShell* sh = own.get();
+  if (fluid) s.add(std::move(own));
+  NodeSet& nd = sh->nodes();
+  const std::size_t N = nd.size(), np = sh->nodes_per_layer();
+  for (std::size_t i = 0; i < N; ++i) {
+    nd.x[i] = sp.center[0] + (1 + eps) * (nd.x[i] - sp.center[0]);
+    nd.y[i] = sp.center[1] + (1 + eps) * (nd.y[i] - sp.center[1]);
+    nd.z[i] = sp.center[2] + (1 + eps) * (nd.z[i] - sp.center[2]);
+  }
+  if (fluid) s.start();
+  std::vector<double> r;
+  r.reserve(std::size_t(steps));
+  for (std::int64_t t = 0; t < steps; ++t) {
+    if (fluid)
+      s.run(1);
+    else {
+      std::fill(nd.fx.begin(), nd.fx.end(), 0.0);
+      std::fill(nd.fy.begin(), nd.fy.end(), 0.0);
+      std::fill(nd.fz.begin(), nd.fz.end(), 0.0);
+      sh->advance(StepInfo{t, 1.0, 1});
+    }
+    double c[3] = {0, 0, 0};
+    for (std::size_t i = 0; i < N; ++i)
+      c[0] += nd.x[i], c[1] += nd.y[i], c[2] += nd.z[i];
+    for (double& a : c)
+      a /= double(N);
+    double rm = 0;
+    for (std::size_t i = 0; i < np; ++i)
+      rm += std::hypot(nd.x[i] - c[0], nd.y[i] - c[1], nd.z[i] - c[2]);
+    r.push_back(rm / double(np));
+  }
+  BreathingResult b;
+  double mean = 0;
+  const std::size_t h = r.size() / 4; // mean over the last 3/4 (close to the equilibrium)
+  for (std::size_t i = h; i < r.size(); ++i)
+    mean += r[i];
+  mean /= double(r.size() - h);
+  std::vector<double> up, peaks;
+  for (std::size_t i = 1; i < r.size(); ++i) {
+    const double a = r[i - 1] - mean, bb = r[i] - mean;
+    if (a < 0 && bb >= 0) up.push_back(double(i - 1) + a / (a - bb));
+    if (i + 1 < r.size() && r[i] > r[i - 1] && r[i] >= r[i + 1] && !up.empty())
+      peaks.push_back(r[i] - mean);
+  }
+  b.periods = int(up.size()) - 1;
+  if (up.size() >= 2) b.omega = 2 * std::numbers::pi * (up.size() - 1) / (up.back() - up.front());
+  if (peaks.size() >= 2 && peaks.front() > 0 && peaks.back() > 0)
+    b.decrement = std::log(peaks.front() / peaks.back()) / double(peaks.size() - 1);
+  b.amp0 = eps * R;
+  b.total_mass = double(N) * mass;
+  b.Ri = R - 3.0;
+  b.seconds = seconds_since(t0);
+  return b;
+}
+} // namespace capsim::cbtest
+#endif

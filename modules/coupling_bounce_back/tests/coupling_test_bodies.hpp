@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <utility>
 #include <vector>
@@ -151,7 +152,12 @@ public:
   std::string_view model() const override { return "rigid_sphere"; }
   std::span<const Surface> surfaces() const override { return surfaces_; }
   std::span<const std::int32_t> adhesive_nodes() const override { return adhesive_; }
-  double node_mass() const override { return mass_ / double(nodes_.size()); }
+  // A pinned or prescribed sphere does not respond to forces (infinite inertia); a free one
+  // shares its mass over its nodes.
+  double node_mass() const override {
+    return mode == Mode::free ? mass_ / double(nodes_.size())
+                              : std::numeric_limits<double>::infinity();
+  }
   void check_stability(double) const override {}
   void advance(const StepInfo& s) override {
     if (mode == Mode::pinned) return;

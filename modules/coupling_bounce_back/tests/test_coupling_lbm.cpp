@@ -21,7 +21,8 @@ TEST_CASE("momentum of fluid plus a free sphere is conserved in a periodic box")
   fp.nz = 16;
   fp.bottom_wall = fp.top_wall = false;
   for (bool avg : {true, false}) {
-    Sim s(fp, coupling::BounceBackParams{.average_two_steps = avg});
+    // rigid body: whole-body criterion checked below instead of the per-node guard
+    Sim s(fp, coupling::BounceBackParams{.average_two_steps = avg, .check_stability = false});
     auto* sph = s.add(
         std::make_unique<RigidSphere>("sphere", std::array<double, 3>{9.3, 8.7, 7.6}, 4.2, 3));
     const double vol = 4.0 / 3.0 * std::numbers::pi * 4.2 * 4.2 * 4.2;
@@ -39,6 +40,7 @@ TEST_CASE("momentum of fluid plus a free sphere is conserved in a periodic box")
                                    pz + vol * sph->V[2] + t[2]};
     };
     const auto p0 = total();
+    CHECK(s.cpl->stability(0).alpha_body / vol < s.cpl->stability_limit());
     s.run(400);
     const auto p1 = total();
     INFO("avg " << avg << " covered " << s.cpl->stats().covered << " uncovered "
@@ -85,6 +87,7 @@ TEST_CASE("free sphere in simple shear rotates at gamma/2 and moves with the flu
     std::cout << fmt::format("shear n=24 a=3 average_two_steps={}: Omega/(gamma/2) = {:.4f}, "
                              "slip = {:+.2e}, {:.1f} s\n",
                              avg, r.omega_ratio, r.slip, r.seconds);
+    CHECK(r.body_ratio < r.body_limit); // rigid-body stability criterion
     CHECK(r.omega_ratio == Approx(1.0).margin(0.05));
     CHECK(std::abs(r.slip) < 0.02);
   }

@@ -379,3 +379,35 @@ TEST_CASE("schema: defaults and YAML keys") {
   CHECK(bp.mass_correction);
   CHECK_THROWS_AS(ParamSet::from(s, {{"mass_correction_limit", 2.0}}), ConfigError);
 }
+
+TEST_CASE("threaded rasterisation gives the same links in the same order as one thread") {
+  // A moving shell and a static plate; 6 geometry updates with 1 and with 2 threads.
+  BoundaryLinks ref[6];
+  for (int threads : {1, 2}) {
+    Setup s(28, 26, 24, BounceBackParams{.max_wall_mach = 1.5});
+    s.bodies.push_back(std::make_unique<Plate>("plate", 29, 27, 2.5));
+    auto sph = std::make_unique<RigidSphere>("shell", std::array<double, 3>{13.2, 12.9, 12.1}, 7.3,
+                                             3, 4.1);
+    RigidSphere* p = sph.get();
+    p->mode = RigidSphere::Mode::prescribed;
+    p->V = {0.3, -0.2, 0.1};
+    p->Omega = {0.01, 0.02, -0.015};
+    s.bodies.push_back(std::move(sph));
+    s.bind();
+    for (int k = 0; k < 6; ++k) {
+      const StepInfo st{k, 1.0, threads};
+      s.cpl.update_geometry(st, s.links);
+      if (threads == 1) {
+        ref[k] = s.links;
+      } else {
+        INFO("update " << k);
+        REQUIRE(s.links.size() == ref[k].size());
+        CHECK(s.links.cell == ref[k].cell);
+        CHECK(s.links.q == ref[k].q);
+        CHECK(s.links.ux == ref[k].ux);
+        CHECK(s.links.uz == ref[k].uz);
+      }
+      p->advance(st);
+    }
+  }
+}

@@ -10,6 +10,76 @@ using namespace capsim::cbtest;
 
 int main(int argc, char** argv) {
   const std::string what = argc > 1 ? argv[1] : "all";
+  if (what == "massdrift") {
+    // massdrift [mass_correction_limit] [mass_correction 0|1]: the long test's oscillating
+    // sphere (R 5, 32x20x20 periodic, amplitude 0.02, period 2000, 20000 steps)
+    capsim::coupling::BounceBackParams cp;
+    if (argc > 2) cp.mass_correction_limit = std::atof(argv[2]);
+    if (argc > 3) cp.mass_correction = std::atoi(argv[3]) != 0;
+    capsim::LbmD3Q19Params fp;
+    fp.nx = 32;
+    fp.ny = fp.nz = 20;
+    fp.bottom_wall = fp.top_wall = false;
+    Sim s(fp, cp);
+    auto* sph = s.add(
+        std::make_unique<RigidSphere>("sphere", std::array<double, 3>{15.3, 9.7, 9.4}, 5.0, 3));
+    sph->mode = RigidSphere::Mode::prescribed;
+    s.start();
+    double w1 = 0, w2 = 0;
+    for (int i = 0; i < 20000; i += 50) {
+      sph->V = {0.02 * std::cos(2 * std::numbers::pi * i / 2000.0), 0, 0};
+      s.run(50);
+      const double d = std::abs(s.cpl->mass_drift());
+      (i < 10000 ? w1 : w2) = std::max(i < 10000 ? w1 : w2, d);
+      if (i % 2000 == 0)
+        std::cout << fmt::format("step {} drift {:+.3e} ledger/M0 {:+.3e}\n", i + 50,
+                                 s.cpl->mass_drift(),
+                                 s.cpl->stats().ledger() / s.cpl->stats().mass_initial);
+    }
+    std::cout << fmt::format("limit {} correction {}: max |dM/M| first half {:.3e}, second half "
+                             "{:.3e}\n",
+                             cp.mass_correction_limit, cp.mass_correction, w1, w2);
+    return 0;
+  }
+#if __has_include(<capsim/body/lsm_shell.hpp>)
+  if (what == "capsule") {
+    // capsule n R subdivisions k mass steps [average 0|1] [guard 0|1]: one live lsm_shell
+    // capsule in shear (mass <= 0: neutrally buoyant); guard 0 runs past the stability check.
+    if (argc < 8) {
+      std::cout << "usage: capsule n R subdivisions k mass steps [average] [guard]\n";
+      return 2;
+    }
+    const int n = std::atoi(argv[2]), sub = std::atoi(argv[4]), steps = std::atoi(argv[7]);
+    const double R = std::atof(argv[3]), k = std::atof(argv[5]), mass = std::atof(argv[6]);
+    const bool avg = argc > 8 ? std::atoi(argv[8]) != 0 : true;
+    const bool guard = argc > 9 ? std::atoi(argv[9]) != 0 : true;
+    try {
+      const auto r = run_capsule_shear(n, R, sub, k, mass, 0.02, steps, avg, 1, guard);
+      std::cout << fmt::format("n {} R {} sub {} k {} avg {}: mass {:.4f} alpha dt/m {:.4f} "
+                               "(limit {:.3f}, min mass {:.4f}): Omega/(gamma/2) {:.4f} slip "
+                               "{:+.3e} vz {:+.2e} max |r-R|/R {:.3e} {} steps {:.1f} s\n",
+                               n, R, sub, k, avg, r.mass, r.ratio, r.limit, r.min_mass,
+                               r.omega_ratio, r.slip, r.vz, r.rdev, r.steps, r.seconds);
+    } catch (const std::exception& e) {
+      std::cout << "stopped: " << e.what() << "\n";
+      return 1;
+    }
+    return 0;
+  }
+  if (what == "breathing") {
+    // breathing n R subdivisions k mass steps
+    const int n = std::atoi(argv[2]), sub = std::atoi(argv[4]), steps = std::atoi(argv[7]);
+    const double R = std::atof(argv[3]), k = std::atof(argv[5]), mass = std::atof(argv[6]);
+    for (bool fl : {false, true}) {
+      const auto b = run_breathing(fl, n, R, sub, k, mass, 0.01, steps);
+      std::cout << fmt::format("{}: omega {:.5f} (period {:.1f}), log decrement/period {:.4f}, "
+                               "{} periods, {:.1f} s\n",
+                               fl ? "in fluid" : "vacuum  ", b.omega,
+                               2 * std::numbers::pi / b.omega, b.decrement, b.periods, b.seconds);
+    }
+    return 0;
+  }
+#endif
   if (what == "drag" || what == "all") {
     std::cout << "# drag, simple cubic array, tau = 1, fully periodic, body force 1e-6\n";
     std::cout << "| a | L | c | K | K_SA(c) | a_h (from c=0.004) | error with a_h | steps | s |\n";

@@ -25,6 +25,15 @@
 //     rho = mean(rho of fluid neighbours that were fluid before) + delta,
 //     delta = the mass debt of the ledger shared over this step's new cells, |delta| <=
 //     mass_correction_limit * rho (mass_correction: true); the body loses rho u_w.
+//   Stability of the explicit coupling (first geometry update): per free node i of body b the
+//     moving-wall term returns F_i = -A_i u per step for a node patch moving at u, with
+//     A_i = sum_{links l at i} lambda_i 6 w_q rho_ref c_q c_q^T (sum_j lambda_j = 1). alpha_i =
+//     largest eigenvalue of A_i. m v_{n+1} = m v_n - alpha v_n is stable for alpha dt/m < 2;
+//     with the two-step average of forces and wall velocities, for alpha dt/m < 4/3 (roots of
+//     z^3 - (1 - a) z^2 + 2 a z + a, a = alpha dt/4m). ConfigError `bodies[b].mass` if
+//     max_i alpha_i dt/m > safety * bound; smallest stable mass = max alpha_i dt/(safety bound).
+//     average_two_steps: false with free linked nodes of finite mass: ConfigError
+//     `coupling.average_two_steps` (measured unstable at every mass, module doc).
 //   Mass ledger: debt D = covered mass - uncovered mass - sum_links(-6 w_q rho_ref c_q.u_w);
 //     rho_ref = mean fluid density after the first geometry update (= rho0 for a fresh fluid).
 //
@@ -39,12 +48,17 @@
 //   Links: the same rasterisation along the 9 lattice line families of D3Q19 (3 axes, 6 face
 //   diagonals); each crossing whose fluid-side end is a fluid cell and whose other end is a
 //   solid cell is one link. Duplicates (overlapping surfaces) are dropped.
+//   A body whose node positions are bitwise those of the last update reuses its solid cells and
+//   raw crossings (only the flag tests are redone); the 9 families of a body are rasterised on
+//   step.threads threads and merged in family order (same links for any thread count).
 //
 // Parameters (schema keys)
 //   average_two_steps     bool  true   -       average forces and wall velocities over 2 steps
 //   mass_correction       bool  true   -       repay the mass ledger through uncovered cells
 //   mass_correction_limit real  0.01   1       max relative density change per uncovered cell
 //   max_wall_mach         real  0.5    1       |u_w|/c_s above this stops the run
+//   check_stability       bool  true   -       refuse node masses the explicit coupling
+//                                              cannot carry (ConfigError bodies[i].mass)
 //   verify_links          bool  false  -       check every fluid cell next to solid has a link
 //
 // YAML
@@ -91,6 +105,7 @@ struct BounceBackParams {
   double mass_correction_limit = 0.01;
   double max_wall_mach = 0.5;
   bool verify_links = false;
+  bool check_stability = true;
   std::string key_path = "coupling"; ///< prefix of ConfigError key paths
 
   static BounceBackParams from(const ParamSet& p, const std::string& key_path = "coupling");
@@ -98,6 +113,20 @@ struct BounceBackParams {
 
 /// Schema of the `bounce_back` coupling.
 Schema bounce_back_schema();
+
+/// Explicit-coupling stability estimate of one body (first geometry update; see
+/// docs/modules/coupling_bounce_back.md, "Stability of the explicit coupling").
+struct CouplingStability {
+  double alpha_max = 0;   ///< max over free nodes of the largest eigenvalue of A_i [m/dt]
+  std::int64_t node = -1; ///< the node where it occurs
+  double mass = 0;        ///< the body's node mass [m]
+  double ratio = 0;       ///< alpha_max * dt / mass
+  double limit = 0;       ///< stable bound of the ratio (with the safety margin)
+  double min_mass = 0;    ///< smallest stable node mass alpha_max * dt / limit [m]
+  /// Largest eigenvalue of sum_i A_i over the body: the coefficient of a rigid translation
+  /// (the criterion of a rigid body of total mass M is alpha_body * dt / M < limit) [m/dt].
+  double alpha_body = 0;
+};
 
 /// Counters of the last geometry update and of the run so far.
 struct BounceBackStats {
@@ -141,6 +170,15 @@ public:
   std::array<double, 3> momentum_in_transit() const;
   /// Exact relative fluid mass drift since the first geometry update (scans the fluid).
   double mass_drift() const;
+  /// Stability estimate of body b, computed by the first update_geometry (the scheduler's
+  /// initialise), which throws ConfigError naming bodies[b].mass if ratio > limit.
+  const CouplingStability& stability(std::size_t b) const;
+  /// Stable bound of alpha dt/m: 2 (explicit) or 4/3 (two-step average), times the
+  /// safety factor kStabilitySafety and divided by kFluidFeedback.
+  double stability_limit() const;
+  /// Safety factor on the linear bound and the fluid feedback factor (see the module doc).
+  static constexpr double kStabilitySafety = 0.9;
+  static constexpr double kFluidFeedback = 1.0;
 
 private:
   BounceBackParams p_;

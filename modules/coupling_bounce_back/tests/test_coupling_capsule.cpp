@@ -1,0 +1,112 @@
+// The bounce_back coupling with a live lsm_shell capsule and the lbm_d3q19 fluid (default
+// suite): the explicit-coupling stability guard (both sides) and a stiff neutrally buoyant
+// capsule free in simple shear (rotates at gamma/2, translates with the local fluid).
+#include "coupling_cases.hpp"
+
+#include <capsim/core/error.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <iostream>
+#include <string>
+
+using namespace capsim;
+using namespace capsim::cbtest;
+
+TEST_CASE("stability guard refuses node mass 1 for the paper shell, names bodies[0].mass") {
+  // Paper shell (R 12.5, 3 x 642 nodes), M = 1 as in the paper: alpha dt/M ~ 3.5 > 1.2.
+  try {
+    run_capsule_shear(32, 12.5, 3, 1e-4, 1.0, 0.02, 2);
+    FAIL("node mass 1 was accepted");
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    INFO(what);
+    CHECK(e.key_path() == "bodies[0].mass");
+    CHECK(e.value() == "1");
+    CHECK(what.find("too light for the explicit fluid coupling") != std::string::npos);
+    CHECK(what.find("Set bodies[0].mass >=") != std::string::npos);
+  }
+}
+
+TEST_CASE("stability guard accepts the neutrally buoyant paper shell and it runs in shear") {
+  // 4 pi R^2 h / (3 * 642) = 3.06 for R = 12.5, h = 3 (fluid density x shell volume / node).
+  const double m = 4.0 * std::numbers::pi * 12.5 * 12.5 * 3.0 / (3.0 * 642.0);
+  const auto r = run_capsule_shear(32, 12.5, 3, 1e-4, m, 1e-4, 3000);
+  std::cout << fmt::format("paper shell k=1e-4 M={:.3f}: alpha dt/M = {:.3f} (limit {:.3f}, "
+                           "smallest stable mass {:.3f}), 3000 steps: Omega/(gamma/2) = {:.4f}, "
+                           "slip {:+.2e}, max |r - R|/R {:.3e}, {:.1f} s\n",
+                           m, r.ratio, r.limit, r.min_mass, r.omega_ratio, r.slip, r.rdev,
+                           r.seconds);
+  CHECK(r.ratio <= r.limit);
+  CHECK(std::isfinite(r.omega_ratio));
+  CHECK(r.rdev < 0.05); // stays a capsule (no blow-up), paper Ca ~ 1e-2 here
+}
+
+TEST_CASE("the guard's refusal is real: a too light shell blows up when forced past it") {
+  // R 6, subdivisions 2, M = 1.0 (alpha dt/M ~ 3.0): with the check off the run hits the wall
+  // Mach limit within ~50 steps; the neutrally buoyant M = 3 passes the guard and runs.
+  CHECK_THROWS_AS(run_capsule_shear(24, 6, 2, 0.05, 1.0, 0.02, 400, true, 1, false),
+                  NumericalInstability);
+  CHECK_NOTHROW(run_capsule_shear(24, 6, 2, 0.05, 3.0, 0.02, 400));
+}
+
+TEST_CASE("average_two_steps false with a deformable capsule is refused and is unstable") {
+  // M = 3 (alpha dt/M = 0.99, inside the non-averaged linear bound 1.8): still unstable.
+  try {
+    run_capsule_shear(24, 6, 2, 0.05, 3.0, 0.02, 10, false);
+    FAIL("average_two_steps: false was accepted");
+  } catch (const ConfigError& e) {
+    INFO(e.what());
+    CHECK(e.key_path() == "coupling.average_two_steps");
+    CHECK(e.value() == "false");
+  }
+  CHECK_THROWS_AS(run_capsule_shear(24, 6, 2, 0.05, 3.0, 0.02, 400, false, 1, false),
+                  NumericalInstability);
+}
+
+TEST_CASE("stiff neutrally buoyant lsm_shell capsule in shear rotates at gamma/2") {
+  // R 6, subdivisions 2 (l_cap ~ 1.9 dx as in the paper), k = 0.05: Ca = mu gamma R/(E h)
+  // ~ 2e-3; M = 3 (the guard's smallest stable mass is ~2.5).
+  const auto r = run_capsule_shear(32, 6, 2, 0.05, 3.0, 0.02, 3000);
+  std::cout << fmt::format("capsule n=32 R=6 sub=2 k=0.05 M=3: alpha dt/M = {:.3f}, "
+                           "Omega/(gamma/2) = {:.4f}, slip = {:+.3e}, <V_z> = {:+.1e}, "
+                           "max |r - R|/R = {:.2e}, {:.1f} s\n",
+                           r.ratio, r.omega_ratio, r.slip, r.vz, r.rdev, r.seconds);
+  CHECK(r.omega_ratio == Approx(1.0).margin(0.05));
+  CHECK(std::abs(r.slip) < 0.03);
+  CHECK(r.rdev < 0.02);
+}
+
+#if __has_include(<capsim/body/lsm_substrate.hpp>)
+TEST_CASE("Couette flow over a real lsm_substrate held in place matches the flat-wall result") {
+  // top surface z_top = z0 + 3; halfway bounce-back puts the wall at ceil(z_top) - 1/2
+  for (double z0 : {-0.5, -0.2, 0.0, 0.3}) {
+    const auto r = run_couette_substrate(z0);
+    std::cout << fmt::format("couette lsm_substrate top z = {}: fitted wall {:.6f}, expected "
+                             "{:.2f}, wall position error z_top - wall = {:+.3f}, max dev "
+                             "{:.2e}, {:.2f} s\n",
+                             r.height, r.wall_fit, r.wall_expected, r.height - r.wall_fit,
+                             r.max_dev, r.seconds);
+    CHECK(r.wall_fit == Approx(r.wall_expected).margin(1e-6));
+    CHECK(r.max_dev < 1e-6);
+  }
+}
+#endif
+
+TEST_CASE("breathing of a fluid-filled capsule: stiffer and damped in fluid vs vacuum") {
+  // R 6, subdivisions 2, k 0.05, M 3, amplitude 0.01 R, periodic 24^3 box. The enclosed LBM
+  // fluid has a bulk modulus rho c_s^2 = 1/3 (about 10^2 times the shell's E h / R): the
+  // volume change of breathing compresses it, so the frequency rises; viscous and acoustic
+  // losses damp the mode (vacuum: RK4, undamped). docs/validation/coupling.md sec. 11.
+  const auto vac = run_breathing(false, 24, 6.0, 2, 0.05, 3.0, 0.01, 3000);
+  const auto flu = run_breathing(true, 24, 6.0, 2, 0.05, 3.0, 0.01, 3000);
+  std::cout << fmt::format("breathing R=6 k=0.05 M=3: vacuum omega {:.5f} decrement {:.4f}; in "
+                           "fluid omega {:.5f} decrement {:.4f} ({:.1f} + {:.1f} s)\n",
+                           vac.omega, vac.decrement, flu.omega, flu.decrement, vac.seconds,
+                           flu.seconds);
+  CHECK(vac.periods > 20);
+  CHECK(std::abs(vac.decrement) < 0.005);
+  CHECK(flu.periods > 20);
+  CHECK(flu.omega > 1.5 * vac.omega);
+  CHECK(flu.decrement > 0.02);
+}
