@@ -278,7 +278,7 @@ int cmd_bench(const capsim::Registry& reg, const Args& a) {
     throw capsim::ConfigError("bench NAME", "'" + a.name + "'", "one of: " + valid, "",
                               "unknown benchmark");
   }
-  return b->run(a.rest, std::cout);
+  return b->run(reg, a.rest, std::cout);
 }
 
 } // namespace

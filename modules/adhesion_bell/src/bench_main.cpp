@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
       std::cerr << "capsim_bench_adhesion: benchmark 'adhesion' not registered\n";
       return 1;
     }
-    return b->run(std::vector<std::string>(argv + 1, argv + argc), std::cout);
+    return b->run(registry, std::vector<std::string>(argv + 1, argv + argc), std::cout);
   } catch (const std::exception& e) {
     std::cerr << "capsim_bench_adhesion: " << e.what() << '\n';
     return 1;

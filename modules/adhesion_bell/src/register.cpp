@@ -38,30 +38,31 @@ void register_adhesion_bell(Registry& registry) {
       "in the paper's units. References: Bell, Science 200, 618 (1978); Hammer & Apte, "
       "Biophys. J. 63, 35 (1992). Page: docs/modules/adhesion_bell.md";
   registry.add_adhesion(std::move(info));
-  // Reference fluid: looked up now (lbm_d3q19 registers first in the builtin list) and kept
-  // by value, so the benchmark neither links the fluid module nor points into the registry.
-  adhesion::BenchFluidFactory fluid;
-  if (const Registry::Entry* e = registry.find("lbm_d3q19"); e && e->kind == ModuleKind::Fluid) {
-    const ModuleInfo<Fluid>& lbm = registry.fluid("lbm_d3q19");
-    fluid = [create = lbm.create, schema = lbm.schema]() {
-      BuildContext ctx;
-      ctx.name = "fluid";
-      ctx.key_path = "fluid";
-      const ParamSet p = ParamSet::from(schema,
-                                        {{"nx", std::int64_t(70)},
-                                         {"ny", std::int64_t(40)},
-                                         {"nz", std::int64_t(46)},
-                                         {"tau", 1.0}},
-                                        "fluid");
-      return create(p, ctx);
-    };
-  }
-  registry.add_benchmark({"adhesion",
-                          "Bell adhesion step with ~15,000 bonds vs the D3Q19 70x40x46 fluid step "
-                          "and a streaming copy (--sweep: bond count vs kappa_over_kT)",
-                          [fluid](const std::vector<std::string>& args, std::ostream& out) {
-                            return adhesion::run_adhesion_benchmark(args, out, fluid);
-                          }});
+  // Reference fluid: built at run time through the registry's lbm_d3q19 factory, when the
+  // registry the benchmark runs from has one, so adhesion_bell does not link the fluid module.
+  registry.add_benchmark(
+      {"adhesion",
+       "Bell adhesion step with ~15,000 bonds vs the D3Q19 70x40x46 fluid step "
+       "and a streaming copy (--sweep: bond count vs kappa_over_kT)",
+       [](const Registry& reg, const std::vector<std::string>& args, std::ostream& out) {
+         adhesion::BenchFluidFactory fluid;
+         if (const Registry::Entry* e = reg.find("lbm_d3q19"); e && e->kind == ModuleKind::Fluid) {
+           fluid = [&reg]() {
+             const ModuleInfo<Fluid>& lbm = reg.fluid("lbm_d3q19");
+             BuildContext ctx;
+             ctx.name = "fluid";
+             ctx.key_path = "fluid";
+             const ParamSet p = ParamSet::from(lbm.schema,
+                                               {{"nx", std::int64_t(70)},
+                                                {"ny", std::int64_t(40)},
+                                                {"nz", std::int64_t(46)},
+                                                {"tau", 1.0}},
+                                               "fluid");
+             return lbm.create(p, ctx);
+           };
+         }
+         return adhesion::run_adhesion_benchmark(args, out, fluid);
+       }});
 }
 
 } // namespace capsim::modules

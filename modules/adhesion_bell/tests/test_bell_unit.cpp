@@ -355,10 +355,10 @@ TEST_CASE("registration: model 'bell' and benchmark 'adhesion'") {
   const BenchmarkInfo* bench = reg.benchmark("adhesion");
   REQUIRE(bench);
   std::ostringstream out;
-  CHECK(bench->run({"--steps", "10", "--patch", "4", "--threads", "1"}, out) == 0);
+  CHECK(bench->run(reg, {"--steps", "10", "--patch", "4", "--threads", "1"}, out) == 0);
   CHECK(out.str().find("adhesion / streaming") != std::string::npos);
   std::ostringstream bad;
-  CHECK(bench->run({"--frobnicate"}, bad) == 2);
+  CHECK(bench->run(reg, {"--frobnicate"}, bad) == 2);
 }
 
 TEST_CASE("observables and report") {

@@ -1008,6 +1008,7 @@ void register_coupling_bounce_back(Registry& registry) {
   registry.add_benchmark({"coupling",
                           "coupling phases vs fluid phases, paper scene geometry (capsule R=12.5 "
                           "above a substrate, 70x40x46)",
-                          &coupling::run_benchmark});
+                          [](const Registry&, const std::vector<std::string>& args,
+                             std::ostream& out) { return coupling::run_benchmark(args, out); }});
 }
 } // namespace capsim::modules

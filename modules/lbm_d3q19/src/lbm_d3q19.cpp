@@ -113,8 +113,7 @@ struct RowArgs {
 // compile-time stream numbers; no pointer array for the vectoriser to see through).
 #define CAPSIM_LBM_ALL_Q(X)                                                                        \
   X(0)                                                                                             \
-  X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11) X(12) X(13) X(14) X(15) X(16) X(17)     \
-      X(18)
+  X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11) X(12) X(13) X(14) X(15) X(16) X(17) X(18)
 #define CAPSIM_LBM_SRC(q) const double* const s##q = a.src + q * a.block + i0 - a.off[q];
 #define CAPSIM_LBM_DST(q) double* const d##q = a.dst + q * a.block + i0;
 #define CAPSIM_LBM_LOAD(q) f[q] = s##q[x];
@@ -811,7 +810,8 @@ void register_lbm_d3q19(Registry& registry) {
   registry.add_fluid(std::move(info));
   registry.add_benchmark({"lbm",
                           "D3Q19 update rate (MLUPS) vs. a copy kernel of the same data volume",
-                          &lbm::run_benchmark});
+                          [](const Registry&, const std::vector<std::string>& args,
+                             std::ostream& out) { return lbm::run_benchmark(args, out); }});
 }
 } // namespace modules
 

@@ -77,7 +77,7 @@ TEST_CASE("Registry: lbm_d3q19 with full schema, factory, estimate, benchmark", 
   const BenchmarkInfo* b = reg.benchmark("lbm");
   REQUIRE(b);
   std::ostringstream out;
-  CHECK(b->run({"--bogus"}, out) == 2);
+  CHECK(b->run(reg, {"--bogus"}, out) == 2);
   CHECK(out.str().find("unknown argument") != std::string::npos);
 }
 

@@ -15,5 +15,5 @@ int main(int argc, char** argv) {
     std::cerr << "benchmark 'lbm' not registered\n";
     return 1;
   }
-  return bench->run(std::vector<std::string>(argv + 1, argv + argc), std::cout);
+  return bench->run(registry, std::vector<std::string>(argv + 1, argv + argc), std::cout);
 }

@@ -50,12 +50,18 @@ struct ModuleInfo {
   std::string doc; ///< longer description: formula, references (shown by `capsim modules NAME`)
 };
 
+class Registry;
+
 /// A benchmark a module offers to `capsim bench NAME`. It writes its report to `out` (the
-/// library never prints by itself) and returns a process exit code.
+/// library never prints by itself) and returns a process exit code. It gets the registry it
+/// runs from, so it can build reference modules (e.g. the fluid step it compares against)
+/// through their factories at run time, without linking them.
 struct BenchmarkInfo {
   std::string name; ///< "lbm", "solids", ...
   std::string summary;
-  std::function<int(const std::vector<std::string>& args, std::ostream& out)> run;
+  std::function<int(const Registry& registry, const std::vector<std::string>& args,
+                    std::ostream& out)>
+      run;
 };
 
 class Registry {

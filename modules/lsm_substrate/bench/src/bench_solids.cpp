@@ -144,12 +144,13 @@ int run_solids_benchmark(const std::vector<std::string>& args, std::ostream& out
 namespace capsim::modules {
 
 void register_solids_bench(Registry& registry) {
-  registry.add_benchmark({"solids",
-                          "time per solid step (paper substrate + shell, RK4/Verlet, 1-2 threads) "
-                          "vs the D3Q19 fluid step of the paper's box (and a streaming copy)",
-                          [](const std::vector<std::string>& args, std::ostream& out) {
-                            return bench::run_solids_benchmark(args, out);
-                          }});
+  registry.add_benchmark(
+      {"solids",
+       "time per solid step (paper substrate + shell, RK4/Verlet, 1-2 threads) "
+       "vs the D3Q19 fluid step of the paper's box (and a streaming copy)",
+       [](const Registry&, const std::vector<std::string>& args, std::ostream& out) {
+         return bench::run_solids_benchmark(args, out);
+       }});
 }
 
 } // namespace capsim::modules

@@ -15,8 +15,8 @@ TEST_CASE("registry: benchmark 'solids'", "[lsm_substrate][solids_bench]") {
   const BenchmarkInfo* b = reg.benchmark("solids");
   REQUIRE(b != nullptr);
   std::ostringstream out;
-  CHECK(b->run({"--reps", "5", "--threads", "1"}, out) == 0);
+  CHECK(b->run(reg, {"--reps", "5", "--threads", "1"}, out) == 0);
   CHECK(out.str().find("fluid") != std::string::npos);
   std::ostringstream bad;
-  CHECK(b->run({"--frobnicate"}, bad) == 2);
+  CHECK(b->run(reg, {"--frobnicate"}, bad) == 2);
 }
