@@ -80,8 +80,7 @@ void copy_step_prefetch(const double* src, double* dst, std::size_t block, int n
     off[q] = k::C[q][0] + std::ptrdiff_t(px) * (k::C[q][1] + std::ptrdiff_t(py) * k::C[q][2]);
 #define CAPSIM_LBM_ALL_Q(X)                                                                        \
   X(0)                                                                                             \
-  X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11) X(12) X(13) X(14) X(15) X(16) X(17)     \
-      X(18)
+  X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11) X(12) X(13) X(14) X(15) X(16) X(17) X(18)
 #define CAPSIM_LBM_PTR(q)                                                                          \
   const double* const s##q = src + q * block + i0 - off[q];                                        \
   double* const d##q = dst + q * block + i0;
