@@ -3,27 +3,18 @@
 // replacement of the global operator new in this test executable.
 #include <capsim/capsim.hpp>
 
-#include <atomic>
+#include "alloc_counter.hpp"
+
 #include <catch2/catch.hpp>
-#include <cstdlib>
-#include <new>
 
 namespace {
-std::atomic<std::size_t> g_bytes{0};
-std::atomic<bool> g_counting{false};
+auto& g_bytes = capsim::test::g_alloc_bytes;
+auto& g_counting = capsim::test::g_alloc_enabled;
+// Allocation sizes are checked only where the counter works (not under AddressSanitizer).
+bool counted() {
+  return capsim::test::alloc_counting();
+}
 } // namespace
-
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_bytes += n;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 using namespace capsim;
 
@@ -43,6 +34,8 @@ struct Built {
 };
 Built build(const std::string& yaml) {
   const Scene scene = load_scene_string(yaml, registry());
+  g_counting = false;
+  g_counting = false;
   g_bytes = 0;
   g_counting = true;
   auto sys = build_system(scene, registry(), Log{});
@@ -61,8 +54,10 @@ TEST_CASE("a fluid-only scene builds the fluid and nothing else", "[leave-out]")
   const std::size_t fluid = b.system->fluid->memory_bytes();
   INFO("allocated while building: " << b.bytes << " bytes; fluid arrays: " << fluid);
   // Everything allocated is the fluid's own arrays plus bookkeeping of a few kilobytes.
-  CHECK(b.bytes >= fluid);
-  CHECK(b.bytes < fluid + 16384);
+  if (counted()) {
+    CHECK(b.bytes >= fluid);
+    CHECK(b.bytes < fluid + 16384);
+  }
 }
 
 TEST_CASE("a solids-only scene builds no fluid and no coupling", "[leave-out]") {
@@ -85,7 +80,7 @@ adhesion:
   INFO("allocated while building: " << b.bytes << " bytes; module arrays: " << modules);
   // No fluid-sized allocation: the 24x24x4 bodies' arrays and bookkeeping only (a fluid for
   // this box would be 19 x 2 lattices of 8-byte values per cell).
-  CHECK(b.bytes < 2 * modules + 65536);
+  if (counted()) CHECK(b.bytes < 2 * modules + 65536);
   // And running it steps only the solids.
   Scheduler s(*b.system, RunConfig{});
   s.run(5);
@@ -96,7 +91,7 @@ TEST_CASE("an empty scene builds nothing and runs", "[leave-out]") {
   const auto b = build("run: {steps: 3}");
   CHECK(!b.system->fluid);
   CHECK(b.system->bodies.empty());
-  CHECK(b.bytes < 4096);
+  if (counted()) CHECK(b.bytes < 4096);
   Scheduler s(*b.system, RunConfig{});
   s.run(3);
   CHECK(s.completed_steps() == 3);

@@ -5,31 +5,24 @@
 
 #include <catch2/catch.hpp>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
-namespace {
-std::atomic<std::size_t> g_bytes{0}, g_calls{0};
-} // namespace
-
-void* operator new(std::size_t n) {
-  g_bytes += n;
-  ++g_calls;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
+#include "alloc_counter.hpp"
 
 using namespace capsim;
 
+namespace {
+// The counters of tests/support/alloc_counter.hpp, under the names this file uses.
+auto& g_bytes = capsim::test::g_alloc_bytes;
+auto& g_calls = capsim::test::g_alloc_calls;
+#define SKIP_WITHOUT_ALLOC_COUNTING()                                                              \
+  if (!capsim::test::alloc_counting()) {                                                           \
+    WARN("allocation counting is off under AddressSanitizer; checked in the Release suite");       \
+    return;                                                                                        \
+  }
+} // namespace
+
 TEST_CASE("Constructing the fluid allocates only its own arrays (= memory_estimate)",
           "[lbm][unit][memory]") {
+  SKIP_WITHOUT_ALLOC_COUNTING()
   for (auto p :
        {LbmD3Q19Params{.nx = 70, .ny = 40, .nz = 46},
         LbmD3Q19Params{.nx = 5, .ny = 3, .nz = 7, .bottom_wall = false, .top_wall = false}}) {
@@ -49,6 +42,7 @@ TEST_CASE("Constructing the fluid allocates only its own arrays (= memory_estima
 }
 
 TEST_CASE("A time step allocates nothing", "[lbm][unit][memory]") {
+  SKIP_WITHOUT_ALLOC_COUNTING()
   LbmD3Q19 f(LbmD3Q19Params{
       .nx = 12, .ny = 10, .nz = 9, .top_wall_velocity = 1e-3, .body_force = {1e-6, 0, 0}});
   f.cell_flags()[std::size_t(f.extent().index(5, 5, 4))] = cell_solid;
@@ -75,6 +69,7 @@ TEST_CASE("A time step allocates nothing", "[lbm][unit][memory]") {
 
 TEST_CASE("Steps without field reads, and the on-demand field refresh, allocate nothing",
           "[lbm][unit][memory]") {
+  SKIP_WITHOUT_ALLOC_COUNTING()
   LbmD3Q19 f(LbmD3Q19Params{.nx = 12, .ny = 10, .nz = 9, .top_wall_velocity = 1e-3});
   StepInfo s;
   s.threads = 2;
