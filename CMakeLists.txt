@@ -14,6 +14,7 @@ option(CAPSIM_BUILD_TESTS "Build the test suite" ON)
 option(CAPSIM_BUILD_EXAMPLES "Build the example drivers" ON)
 option(CAPSIM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(CAPSIM_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+option(CAPSIM_BUILD_FUZZERS "Build the libFuzzer targets (clang only; preset `fuzz`)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -51,6 +52,9 @@ endif()
 
 if(CAPSIM_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(CAPSIM_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 include(CapsimInstall)

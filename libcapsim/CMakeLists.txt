@@ -6,6 +6,10 @@ set(CAPSIM_CORE_SOURCES
   src/units.cpp
   src/registry.cpp
   src/elastic_body.cpp
+  src/interfaces.cpp
+  src/state.cpp
+  src/checkpoint.cpp
+  src/signals.cpp
   src/scene.cpp
   src/scheduler.cpp
   src/files.cpp
@@ -25,7 +29,7 @@ target_include_directories(capsim_core PUBLIC
 # yaml-cpp and nlohmann_json stay private: no public header includes them.
 target_link_libraries(capsim_core
   PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX
-  PRIVATE ${CAPSIM_YAML_TARGET} nlohmann_json::nlohmann_json $<BUILD_INTERFACE:capsim_warnings> $<BUILD_INTERFACE:capsim_tuning>)
+  PRIVATE ${CAPSIM_YAML_TARGET} nlohmann_json::nlohmann_json ZLIB::ZLIB $<BUILD_INTERFACE:capsim_warnings> $<BUILD_INTERFACE:capsim_tuning>)
 install(TARGETS capsim_core EXPORT capsimTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

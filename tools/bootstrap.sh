@@ -8,7 +8,7 @@ mode="${1:-demo}"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$here"
 
-packages=(g++ cmake ninja-build pkg-config libeigen3-dev libfmt-dev libyaml-cpp-dev
+packages=(g++ cmake ninja-build pkg-config libeigen3-dev libfmt-dev libyaml-cpp-dev zlib1g-dev
           nlohmann-json3-dev librandom123-dev catch2 python3 python3-matplotlib python3-numpy)
 missing=()
 for p in "${packages[@]}"; do

@@ -1,12 +1,15 @@
 // capsim -- the command-line driver, and the example to copy when you write your own.
 //
 //   capsim run SCENE.yaml [--out DIR] [--set key.path=value ...] [--steps N] [--threads N]
+//   capsim run --restart DIR [SCENE.yaml] [--steps N] [--threads N]   continue a checkpoint
+//   capsim inspect CHECKPOINT               header and sections of a checkpoint file
 //   capsim check SCENE.yaml [--set ...]     validate, print groups and memory; runs nothing
 //   capsim modules [NAME]                    list modules, or one module's parameter table
 //   capsim bench NAME [ARGS...]              run a module's benchmark (`capsim bench` lists)
 //
-// Exit codes: 0 success, 2 bad input (usage or scene), 3 numerical failure, 4 I/O error,
-// 1 anything else. Every failure prints one paragraph to stderr, never a stack trace.
+// Exit codes: 0 success, 2 bad input (usage, scene, unusable checkpoint), 3 numerical
+// failure, 4 I/O error, 5 stopped by SIGINT/SIGTERM with a checkpoint written, 1 anything else.
+// Every failure prints one paragraph to stderr, never a stack trace.
 //
 // The program is short on purpose: a driver only (1) fills a Registry with the modules it
 // knows, (2) loads a Scene, (3) builds the System the scene names, (4) hands it to the
@@ -24,10 +27,11 @@
 
 namespace {
 
-constexpr int kExitOk = 0, kExitOther = 1, kExitInput = 2, kExitNumerical = 3, kExitIo = 4;
+constexpr int kExitOk = 0, kExitOther = 1, kExitInput = 2, kExitNumerical = 3, kExitIo = 4,
+              kExitInterrupted = 5;
 
 struct Args {
-  std::string command, scene, out, name;
+  std::string command, scene, out, name, restart;
   std::vector<std::string> sets, rest;
   long long steps = -1, threads = -1;
   bool quiet = false;
@@ -43,11 +47,15 @@ void print_help() {
                "usage:\n"
                "  capsim run SCENE.yaml [--out DIR] [--set key.path=value ...] [--steps N] "
                "[--threads N] [--quiet]\n"
+               "  capsim run --restart DIR [SCENE.yaml] [--steps N] [--threads N]\n"
                "  capsim check SCENE.yaml [--set key.path=value ...]\n"
+               "  capsim inspect CHECKPOINT\n"
                "  capsim modules [NAME]\n"
                "  capsim bench [NAME [ARGS...]]\n"
                "  capsim version\n\n"
-               "exit codes: 0 ok, 2 bad input, 3 numerical failure, 4 I/O error, 1 other\n";
+               "exit codes: 0 ok, 2 bad input, 3 numerical failure, 4 I/O error,\n"
+               "            5 stopped by SIGINT/SIGTERM (checkpoint written; continue with "
+               "--restart), 1 other\n";
 }
 
 Args parse(int argc, char** argv) {
@@ -82,6 +90,8 @@ Args parse(int argc, char** argv) {
       a.threads = number(value());
     else if (s == "--quiet")
       a.quiet = true;
+    else if (s == "--restart")
+      a.restart = value();
     else if (s.rfind("--", 0) == 0)
       usage_error("unknown option " + s);
     else if (a.command == "modules" && a.name.empty())
@@ -208,12 +218,21 @@ int cmd_modules(const capsim::Registry& reg, const Args& a) {
 }
 
 capsim::Scene load(const capsim::Registry& reg, const Args& a) {
-  if (a.scene.empty()) usage_error("no scene file given");
+  std::string file = a.scene;
   std::vector<std::string> sets = a.sets;
+  if (!a.restart.empty()) {
+    // A restart continues in the checkpoint's folder, with the effective scene echoed there
+    // unless a scene file is given.
+    if (file.empty()) file = a.restart + "/scene.yaml";
+    if (!a.out.empty() && a.out != a.restart)
+      usage_error("--out and --restart name different folders; a restart continues in its own");
+    sets.push_back("output.dir=" + a.restart);
+  }
+  if (file.empty()) usage_error("no scene file given");
   if (a.steps >= 0) sets.push_back("run.steps=" + std::to_string(a.steps));
   if (a.threads >= 0) sets.push_back("run.threads=" + std::to_string(a.threads));
   if (!a.out.empty()) sets.push_back("output.dir=" + a.out);
-  return capsim::load_scene_file(a.scene, reg, sets);
+  return capsim::load_scene_file(file, reg, sets);
 }
 
 int cmd_check(const capsim::Registry& reg, const Args& a) {
@@ -246,21 +265,80 @@ int cmd_run(const capsim::Registry& reg, const Args& a) {
   }
   capsim::Scheduler scheduler(*sys, scene.run, log);
   capsim::io::OutputWriter output(scene, scene.output.dir);
-  Progress progress(scene.run.steps, scene.output.progress && !a.quiet);
+  // run.steps is the length of the whole run; a restart does what is left of it.
+  long long todo = scene.run.steps;
+  if (!a.restart.empty()) {
+    output.restore(scheduler, output.checkpoint_path());
+    todo = std::max<long long>(0, scene.run.steps - scheduler.completed_steps());
+    log.info(fmt::format("restarted from {} at step {}; {} steps to go", output.checkpoint_path(),
+                         scheduler.completed_steps(), todo));
+  }
+  Progress progress(todo, scene.output.progress && !a.quiet);
   Observers observers({&output, &progress});
+  capsim::io::install_stop_signal_handlers();
   try {
-    scheduler.run(scene.run.steps, &observers);
+    scheduler.run(todo, &observers);
   } catch (const capsim::Error& e) {
+    // Keep what is known about the failure: the failing state beside the last checkpoint.
+    try {
+      output.write_failure(scheduler, e.what());
+    } catch (const std::exception& f) {
+      log.warn(std::string("could not write the failure snapshot: ") + f.what());
+    }
     try {
       output.write_summary(scheduler, std::string("failed: ") + e.what());
     } catch (...) {
     }
     throw;
   }
+  if (scheduler.stopped_early()) {
+    std::cerr << fmt::format("capsim: stopped by signal {} after step {}; checkpoint {} written. "
+                             "Continue with: capsim run --restart {}\n",
+                             capsim::io::stop_signal(), scheduler.completed_steps(),
+                             output.checkpoint_path(), scene.output.dir);
+    return kExitInterrupted;
+  }
   if (!a.quiet) std::cout << "\n" << scheduler.timing_table();
   std::cout << fmt::format("completed {} steps in {:.2f} s ({:.1f} MLUPS); outputs in {}/\n",
                            scheduler.completed_steps(), scheduler.total_seconds(),
                            scheduler.lattice_updates_per_second() * 1e-6, scene.output.dir);
+  return kExitOk;
+}
+
+/// Header, scene and sections of a checkpoint, with the CRC-32 of each section's bytes (two
+/// runs that reached the same state give the same section CRCs; "timing" holds wall times).
+int cmd_inspect(const Args& a) {
+  if (a.scene.empty()) usage_error("inspect needs a checkpoint file");
+  const std::string bytes = capsim::io::read_file(a.scene);
+  const auto file = capsim::io::decode_checkpoint(bytes, a.scene);
+  std::cout << fmt::format("checkpoint {}\nformat version {}, written by capsim {}\nstep {}\n"
+                           "scene hash {:08x}\npayload {} bytes\n",
+                           a.scene, file.version, file.capsim_version, file.step, file.scene_hash,
+                           file.payload.size());
+  capsim::StateReader r(file.payload, a.scene);
+  std::string section;
+  std::uint64_t begin = 0, records = 0;
+  std::string chunk;
+  auto flush = [&]() {
+    if (section.empty()) return;
+    std::cout << fmt::format("section {:<24} records {:>4}  bytes {:>12}  crc32 {:08x}\n", section,
+                             records, chunk.size(), capsim::io::crc32(chunk));
+  };
+  while (!r.at_end()) {
+    const auto rec = r.next_any();
+    if (rec.type == capsim::StateType::section) {
+      flush();
+      section = rec.name;
+      records = 0;
+      chunk.clear();
+      continue;
+    }
+    ++records;
+    chunk += rec.name;
+    chunk.append(rec.data);
+  }
+  flush();
+  (void)begin;
   return kExitOk;
 }
 
@@ -298,6 +376,7 @@ int main(int argc, char** argv) {
     if (a.command == "check") return cmd_check(registry, a);
     if (a.command == "modules") return cmd_modules(registry, a);
     if (a.command == "bench") return cmd_bench(registry, a);
+    if (a.command == "inspect") return cmd_inspect(a);
     if (a.command == "version") {
       std::cout << "capsim " << capsim::version() << "\n";
       return kExitOk;
@@ -305,6 +384,9 @@ int main(int argc, char** argv) {
     usage_error("unknown command '" + a.command + "'");
   } catch (const capsim::ConfigError& e) {
     std::cerr << "capsim: error in input: " << e.what() << "\n";
+    return kExitInput;
+  } catch (const capsim::CheckpointError& e) {
+    std::cerr << "capsim: unusable checkpoint: " << e.what() << "\n";
     return kExitInput;
   } catch (const capsim::NumericalInstability& e) {
     std::cerr << "capsim: the run failed numerically: " << e.what()

@@ -1,11 +1,15 @@
 #include <capsim/core/error.hpp>
+#include <capsim/io/checkpoint.hpp>
 #include <capsim/io/files.hpp>
 #include <capsim/io/output.hpp>
+#include <capsim/io/signals.hpp>
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 namespace capsim::io {
 
@@ -65,12 +69,155 @@ void OutputWriter::on_step(const Scheduler& s) {
   }
   if (scene_.output.snapshot_interval > 0 && n % scene_.output.snapshot_interval == 0)
     write_snapshot(s);
+  // Last, so that the checkpoint records the files with this step's rows in them.
+  if (scene_.output.checkpoint_interval > 0 && n % scene_.output.checkpoint_interval == 0)
+    write_checkpoint(s);
 }
 
 void OutputWriter::on_finish(const Scheduler& s) {
   csv_.flush();
   write_events(s);
-  write_summary(s, "completed");
+  if (s.stopped_early() || scene_.output.checkpoint_final) write_checkpoint(s);
+  write_summary(s, s.stopped_early()
+                       ? fmt::format("interrupted (signal {}) at step {}; checkpoint written",
+                                     stop_signal(), s.completed_steps())
+                       : "completed");
+}
+
+bool OutputWriter::stop_requested() const {
+  return stop_signal() != 0;
+}
+
+std::string OutputWriter::event_path(const Scheduler& s, std::size_t i,
+                                     const std::string& stream) const {
+  return dir_ + "/" + s.system().adhesion_names[i] + "." + stream + ".csv";
+}
+
+namespace {
+std::uint64_t size_of(const std::string& path) {
+  std::error_code ec;
+  const auto n = std::filesystem::file_size(path, ec);
+  return ec ? 0 : std::uint64_t(n);
+}
+std::span<const std::uint8_t> as_bytes(const std::string& s) {
+  return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
+}
+std::string from_bytes(const std::vector<std::uint8_t>& b) {
+  return std::string(reinterpret_cast<const char*>(b.data()), b.size());
+}
+} // namespace
+
+// The payload: the scheduler's archive, then section "outputs" with what restore() needs to
+// continue the files: their lengths, the event stream names, the .pvd entries.
+std::string OutputWriter::checkpoint_bytes(const Scheduler& s) {
+  csv_.flush();
+  for (auto& f : event_files_)
+    if (f.is_open()) f.flush();
+  StateWriter w;
+  s.save_state(w);
+  w.section("outputs");
+  w.put_value<std::uint64_t>("timeseries_bytes",
+                             csv_.is_open() ? size_of(dir_ + "/timeseries.csv") : 0);
+  const auto& sys = s.system();
+  event_streams_.resize(sys.adhesion.size());
+  for (std::size_t i = 0; i < sys.adhesion.size(); ++i) {
+    const std::string& stream = event_streams_[i];
+    w.put("event_stream", as_bytes(stream));
+    w.put_value<std::uint64_t>("event_bytes",
+                               stream.empty() ? 0 : size_of(event_path(s, i, stream)));
+  }
+  std::vector<double> times;
+  std::string parts, files;
+  for (const auto& e : pvd_.entries()) {
+    times.push_back(e.time);
+    parts += e.part + '\n';
+    files += e.file + '\n';
+  }
+  w.put("pvd_times", times);
+  w.put("pvd_parts", as_bytes(parts));
+  w.put("pvd_files", as_bytes(files));
+  return encode_checkpoint(scene_, s.completed_steps(), w.bytes());
+}
+
+void OutputWriter::write_checkpoint(const Scheduler& s) {
+  s.check_state(); // a checkpoint is always of a valid state
+  make_directories(dir_);
+  write_file_atomic(checkpoint_path(), checkpoint_bytes(s));
+}
+
+void OutputWriter::restore(Scheduler& s, const std::string& path) {
+  restore_bytes(s, read_file(path), path);
+}
+
+void OutputWriter::restore_bytes(Scheduler& s, std::string_view bytes, const std::string& path,
+                                 bool verify_checksum) {
+  const CheckpointFile file = decode_checkpoint(bytes, path, verify_checksum);
+  require_same_scene(file, scene_, path);
+  StateReader r(file.payload, path);
+  s.load_state(r);
+  if (s.completed_steps() != file.step)
+    r.fail(fmt::format("header step {} but scheduler step {}", file.step, s.completed_steps()));
+  r.section("outputs");
+  const auto ts_bytes = r.get_value<std::uint64_t>("timeseries_bytes");
+  const auto& sys = s.system();
+  std::vector<std::pair<std::string, std::uint64_t>> events;
+  for (std::size_t i = 0; i < sys.adhesion.size(); ++i) {
+    std::vector<std::uint8_t> name;
+    r.get_resize("event_stream", name, 64);
+    const auto n = r.get_value<std::uint64_t>("event_bytes");
+    events.emplace_back(from_bytes(name), n);
+  }
+  std::vector<double> times;
+  std::vector<std::uint8_t> parts, files;
+  r.get_resize("pvd_times", times, std::size_t(1) << 24);
+  r.get_resize("pvd_parts", parts, std::size_t(1) << 30);
+  r.get_resize("pvd_files", files, std::size_t(1) << 30);
+  r.expect_end();
+  // Cut the appended files back to their length at the checkpoint.
+  auto cut = [&](const std::string& f, std::uint64_t n) {
+    const std::uint64_t have = size_of(f);
+    if (have < n)
+      throw CheckpointError(fmt::format(
+          "'{}' has {} bytes, {} at the checkpoint: the outputs of this run were lost or "
+          "replaced; restart into the folder the checkpoint came from",
+          f, have, n));
+    std::error_code ec;
+    if (n == 0)
+      std::filesystem::remove(f, ec);
+    else
+      std::filesystem::resize_file(f, n, ec);
+    if (ec) throw IoError(fmt::format("cannot truncate '{}': {}", f, ec.message()));
+  };
+  if (scene_.output.timeseries_interval > 0) cut(dir_ + "/timeseries.csv", ts_bytes);
+  event_streams_.assign(sys.adhesion.size(), std::string());
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    event_streams_[i] = events[i].first;
+    if (!events[i].first.empty()) cut(event_path(s, i, events[i].first), events[i].second);
+  }
+  pvd_.clear();
+  std::istringstream ps(from_bytes(parts)), fs(from_bytes(files));
+  for (double t : times) {
+    std::string part, f;
+    if (!std::getline(ps, part) || !std::getline(fs, f))
+      r.fail("the snapshot index lists fewer names than times");
+    pvd_.add(t, part, f);
+  }
+  // The columns of the continued timeseries are those of the header already in the file.
+  if (ts_bytes > 0) {
+    observe_all(sys, s.completed_steps(), obs_);
+    columns_ = obs_.names();
+  }
+}
+
+void OutputWriter::write_failure(const Scheduler& s, const std::string& what) {
+  const std::string folder = dir_ + "/failure";
+  make_directories(folder);
+  write_file_atomic(folder + "/error.txt", fmt::format("step {}\n{}\n", s.completed_steps(), what));
+  write_snapshot_files(s, "failure", nullptr);
+  StateWriter w;
+  s.save_state(w);
+  write_file_atomic(folder + "/state.ckpt",
+                    encode_checkpoint(scene_, s.completed_steps(), w.bytes()));
 }
 
 void OutputWriter::write_row(const Scheduler& s) {
@@ -104,13 +251,19 @@ void OutputWriter::write_events(const Scheduler& s) {
     if (t.rows.empty() || t.columns.empty()) continue;
     std::ofstream& f = event_files_[i];
     if (!f.is_open()) {
-      const std::string path = dir_ + "/" + sys.adhesion_names[i] + "." + t.stream + ".csv";
-      f.open(path, first_step_ > 0 ? std::ios::app : std::ios::trunc); // append on a continued run
+      const std::string path = event_path(s, i, t.stream);
+      // A continued run appends to the file restore() cut back; a new one starts it.
+      const bool append = first_step_ > 0 && size_of(path) > 0;
+      f.open(path, append ? std::ios::app : std::ios::trunc);
       if (!f) throw IoError("cannot write '" + path + "'");
-      std::string header;
-      for (std::size_t c = 0; c < t.columns.size(); ++c)
-        header += (c ? "," : "") + t.columns[c];
-      f << header << '\n';
+      if (event_streams_.size() < sys.adhesion.size()) event_streams_.resize(sys.adhesion.size());
+      event_streams_[i] = t.stream;
+      if (!append) {
+        std::string header;
+        for (std::size_t c = 0; c < t.columns.size(); ++c)
+          header += (c ? "," : "") + t.columns[c];
+        f << header << '\n';
+      }
     }
     const std::size_t nc = t.columns.size();
     std::string block;
@@ -125,19 +278,24 @@ void OutputWriter::write_events(const Scheduler& s) {
 }
 
 void OutputWriter::write_snapshot(const Scheduler& s) {
+  write_snapshot_files(s, "snapshots", &pvd_);
+  write_file_atomic(dir_ + "/snapshots.pvd", pvd_.str());
+}
+
+void OutputWriter::write_snapshot_files(const Scheduler& s, const std::string& folder,
+                                        PvdIndex* index) {
   const auto& sys = s.system();
   const std::int64_t n = s.completed_steps();
   if (sys.fluid) {
-    const std::string f = fmt::format("snapshots/fluid_{:010d}.vti", n);
+    const std::string f = fmt::format("{}/fluid_{:010d}.vti", folder, n);
     write_file_atomic(dir_ + "/" + f, vti_fluid(*sys.fluid));
-    pvd_.add(double(n), "fluid", f);
+    if (index) index->add(double(n), "fluid", f);
   }
   for (const auto& b : sys.bodies) {
-    const std::string f = fmt::format("snapshots/{}_{:010d}.vtp", b->name(), n);
+    const std::string f = fmt::format("{}/{}_{:010d}.vtp", folder, b->name(), n);
     write_file_atomic(dir_ + "/" + f, vtp_body(*b));
-    pvd_.add(double(n), b->name(), f);
+    if (index) index->add(double(n), b->name(), f);
   }
-  write_file_atomic(dir_ + "/snapshots.pvd", pvd_.str());
 }
 
 void OutputWriter::write_summary(const Scheduler& s, const std::string& status) const {
@@ -147,6 +305,7 @@ void OutputWriter::write_summary(const Scheduler& s, const std::string& status) 
   j["status"] = status;
   j["source"] = scene_.source;
   j["steps"] = s.completed_steps();
+  j["first_step"] = first_step_; // > 0: this segment continued a checkpoint
   j["wall_time_s"] = now_s() - wall_start_;
   j["step_time_s"] = s.total_seconds();
   json phases = json::object();

@@ -66,13 +66,17 @@ const Schema& OutputConfig::schema() {
     x.integer("snapshot_interval", 0, 0, 1'000'000'000'000, "dt",
               "steps between VTK snapshots (0: off)");
     x.boolean("progress", true, "print a progress line when stdout is a terminal");
+    x.integer("checkpoint_interval", 0, 0, 1'000'000'000'000, "dt",
+              "steps between checkpoints (<dir>/checkpoint.ckpt, replaced atomically; 0: only "
+              "on SIGINT/SIGTERM)");
+    x.boolean("checkpoint_final", false, "also write a checkpoint when the run completes");
     return x;
   }();
   return s;
 }
 OutputConfig OutputConfig::from(const ParamSet& p) {
-  return {p.text("dir"), p.integer("timeseries_interval"), p.integer("snapshot_interval"),
-          p.boolean("progress")};
+  return {p.text("dir"),         p.integer("timeseries_interval"), p.integer("snapshot_interval"),
+          p.boolean("progress"), p.integer("checkpoint_interval"), p.boolean("checkpoint_final")};
 }
 
 Units Scene::make_units() const {
@@ -500,6 +504,8 @@ std::string to_yaml(const Scene& scene) {
     p.set(*s.find("timeseries_interval"), scene.output.timeseries_interval, "output");
     p.set(*s.find("snapshot_interval"), scene.output.snapshot_interval, "output");
     p.set(*s.find("progress"), scene.output.progress, "output");
+    p.set(*s.find("checkpoint_interval"), scene.output.checkpoint_interval, "output");
+    p.set(*s.find("checkpoint_final"), scene.output.checkpoint_final, "output");
     section("output", p);
   }
   if (scene.fluid) {

@@ -134,6 +134,8 @@ void Scheduler::initialise() {
   if (initialised_) return;
   for (const auto* b : body_ptrs_)
     b->check_stability(1.0);
+  // The coupling's first geometry update finds the links, marks the solid cells and runs its
+  // own stability guard.
   if (sys_.coupling) sys_.coupling->update_geometry({step_, 1.0, run_.threads}, sys_.links);
   initialised_ = true;
 }
@@ -189,7 +191,7 @@ void Scheduler::step() {
   lap(Phase::output);
 }
 
-void Scheduler::check_finite() {
+void Scheduler::check_finite() const {
   if (sys_.fluid) {
     const std::int64_t c = sys_.fluid->find_non_finite();
     if (c >= 0) {
@@ -219,14 +221,106 @@ void Scheduler::run(std::int64_t steps, RunObserver* observer) {
   initialise();
   if (run_.threads > 0) omp_set_num_threads(run_.threads);
   observer_ = observer;
+  stopped_early_ = false;
   if (observer_) observer_->on_start(*this);
   const std::int64_t end = step_ + steps;
   while (step_ < end) {
+    if (observer_ && observer_->stop_requested()) {
+      stopped_early_ = true;
+      break;
+    }
     step();
-    if (observer_ && observer_->stop_requested()) break;
   }
   if (observer_) observer_->on_finish(*this);
   observer_ = nullptr;
+}
+
+void Scheduler::save_state(StateWriter& out) const {
+  out.section("scheduler");
+  out.put_value<std::int64_t>("step", step_);
+  out.put_value<std::uint64_t>("seed", run_.seed);
+  out.put_bool("initialised", initialised_);
+  if (sys_.fluid) {
+    out.section("fluid");
+    sys_.fluid->save_state(out);
+  }
+  for (const auto* b : body_ptrs_) {
+    out.section("body:" + b->name());
+    b->save_state(out);
+  }
+  if (sys_.coupling) {
+    const BoundaryLinks& L = sys_.links;
+    out.section("links");
+    out.put("cell", L.cell);
+    out.put("q", L.q);
+    out.put("ux", L.ux);
+    out.put("uy", L.uy);
+    out.put("uz", L.uz);
+    out.put("px", L.px);
+    out.put("py", L.py);
+    out.put("pz", L.pz);
+    out.section("coupling");
+    sys_.coupling->save_state(out);
+  }
+  for (std::size_t i = 0; i < sys_.adhesion.size(); ++i) {
+    out.section("adhesion:" + sys_.adhesion_names[i]);
+    sys_.adhesion[i]->save_state(out);
+  }
+  out.section("timing");
+  out.put("phase_seconds", std::span<const double>(seconds_));
+}
+
+void Scheduler::load_state(StateReader& in) {
+  in.section("scheduler");
+  const auto step = in.get_value<std::int64_t>("step");
+  if (step < 0) in.fail(fmt::format("negative step {}", step));
+  const auto seed = in.get_value<std::uint64_t>("seed");
+  if (seed != run_.seed)
+    in.fail(fmt::format("written with run.seed = {}, the scene has {}", seed, run_.seed));
+  const bool was_initialised = in.get_bool("initialised");
+  if (sys_.fluid) {
+    in.section("fluid");
+    sys_.fluid->load_state(in);
+  }
+  for (auto* b : body_ptrs_) {
+    in.section("body:" + b->name());
+    b->load_state(in);
+  }
+  if (sys_.coupling) {
+    BoundaryLinks& L = sys_.links;
+    const std::size_t max_links =
+        sys_.fluid ? sys_.fluid->extent().cells() * std::size_t(sys_.fluid->directions()) : 0;
+    in.section("links");
+    in.get_resize("cell", L.cell, max_links);
+    const std::size_t n = L.cell.size();
+    L.resize(n);
+    in.get("q", L.q);
+    in.get("ux", L.ux);
+    in.get("uy", L.uy);
+    in.get("uz", L.uz);
+    in.get("px", L.px);
+    in.get("py", L.py);
+    in.get("pz", L.pz);
+    const auto cells = std::int64_t(sys_.fluid->extent().cells());
+    for (std::size_t i = 0; i < n; ++i)
+      if (L.cell[i] < 0 || L.cell[i] >= cells || L.q[i] < 1 || L.q[i] >= sys_.fluid->directions())
+        in.fail(fmt::format("link {} has cell {} / direction {} outside the grid", i, L.cell[i],
+                            int(L.q[i])));
+    in.section("coupling");
+    sys_.coupling->load_state(in);
+  }
+  for (std::size_t i = 0; i < sys_.adhesion.size(); ++i) {
+    in.section("adhesion:" + sys_.adhesion_names[i]);
+    sys_.adhesion[i]->load_state(in);
+  }
+  in.section("timing");
+  in.get("phase_seconds", std::span<double>(seconds_));
+  for (const auto* b : body_ptrs_)
+    b->check_stability(1.0);
+  step_ = step;
+  // A checkpoint taken before the first geometry update (none is: run() initialises first)
+  // would still need it.
+  initialised_ = was_initialised;
 }
 
 double Scheduler::total_seconds() const {

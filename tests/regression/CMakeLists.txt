@@ -9,3 +9,16 @@ if(TARGET capsim::lbm_d3q19 AND TARGET capsim::lsm_shell AND TARGET capsim::adhe
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_driver_cases.cmake)
   set_tests_properties(regression:driver_bad_input_and_blowup PROPERTIES LABELS "regression" TIMEOUT 600)
 endif()
+
+# Exact restart, end to end (docs/checkpoint.md): split + restart with another thread count,
+# SIGTERM + restart, SIGKILL at random moments + restarts; every output byte compared.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND AND TARGET capsim::lbm_d3q19 AND TARGET capsim::lsm_shell AND
+   TARGET capsim::lsm_substrate AND TARGET capsim::coupling_bounce_back AND
+   TARGET capsim::adhesion_bell)
+  add_test(NAME regression:restart_exact
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/restart_cases.py
+      --driver $<TARGET_FILE:capsim_driver> --scene ${CMAKE_CURRENT_SOURCE_DIR}/restart_scene.yaml
+      --work ${CMAKE_CURRENT_BINARY_DIR}/restart --steps 600 --checkpoint-interval 50 --kills 5)
+  set_tests_properties(regression:restart_exact PROPERTIES LABELS "regression" TIMEOUT 900)
+endif()

@@ -15,7 +15,10 @@
 #include <capsim/interfaces/coupling.hpp>
 #include <capsim/interfaces/elastic_body.hpp>
 #include <capsim/interfaces/fluid.hpp>
+#include <capsim/io/checkpoint.hpp>
 #include <capsim/io/files.hpp>
 #include <capsim/io/output.hpp>
+#include <capsim/io/signals.hpp>
+#include <capsim/io/state.hpp>
 #include <capsim/io/vtk.hpp>
 #include <capsim/modules.hpp>

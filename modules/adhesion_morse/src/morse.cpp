@@ -168,6 +168,20 @@ std::size_t MorseAdhesion::memory_bytes() const {
   return m;
 }
 
+// Morse adhesion has no topology: its state is the last step's observables only (the pair
+// search is rebuilt from the positions every step).
+void MorseAdhesion::save_state(StateWriter& out) const {
+  out.put_value("energy", energy_);
+  out.put_value("mean_force", mean_force_);
+  out.put_value("pairs", pairs_);
+}
+
+void MorseAdhesion::load_state(StateReader& in) {
+  energy_ = in.get_value<double>("energy");
+  mean_force_ = in.get_value<double>("mean_force");
+  pairs_ = in.get_value<std::int64_t>("pairs");
+}
+
 } // namespace capsim::adhesion
 
 namespace capsim::modules {

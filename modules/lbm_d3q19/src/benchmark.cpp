@@ -30,6 +30,14 @@
 #include <string>
 #include <vector>
 
+// "No loop-carried dependence" for GCC's vectoriser; clang has no such pragma (its own
+// vectoriser needs no hint here).
+#if defined(__GNUC__) && !defined(__clang__)
+#define CAPSIM_IVDEP _Pragma("GCC ivdep")
+#else
+#define CAPSIM_IVDEP
+#endif
+
 namespace capsim::lbm {
 
 namespace {
@@ -97,12 +105,12 @@ void copy_step_prefetch(const double* src, double* dst, std::size_t block, int n
       int x0 = 0;
       for (; x0 + 8 <= nx; x0 += 8) {
         CAPSIM_LBM_ALL_Q(CAPSIM_LBM_PREFETCH)
-#pragma GCC ivdep
+        CAPSIM_IVDEP
         for (int x = x0; x < x0 + 8; ++x) {
           CAPSIM_LBM_ALL_Q(CAPSIM_LBM_COPY)
         }
       }
-#pragma GCC ivdep
+      CAPSIM_IVDEP
       for (int x = x0; x < nx; ++x) {
         CAPSIM_LBM_ALL_Q(CAPSIM_LBM_COPY)
       }

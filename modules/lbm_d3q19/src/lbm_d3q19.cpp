@@ -30,6 +30,14 @@
 #include <limits>
 #include <memory>
 
+// "No loop-carried dependence" for GCC's vectoriser; clang has no such pragma (its own
+// vectoriser needs no hint here).
+#if defined(__GNUC__) && !defined(__clang__)
+#define CAPSIM_IVDEP _Pragma("GCC ivdep")
+#else
+#define CAPSIM_IVDEP
+#endif
+
 namespace capsim {
 
 namespace {
@@ -167,7 +175,7 @@ void update_row(const RowArgs& a, int y, int z) {
         k::prefetch_ahead<true>(uy + x0, k::kPrefetchWrite);
         k::prefetch_ahead<true>(uz + x0, k::kPrefetchWrite);
       }
-#pragma GCC ivdep
+      CAPSIM_IVDEP
       for (int x = x0; x < x0 + 8; ++x) {
         double f[k::Q], o[k::Q], r, u, v, w;
         CAPSIM_LBM_ALL_Q(CAPSIM_LBM_LOAD)
@@ -181,7 +189,7 @@ void update_row(const RowArgs& a, int y, int z) {
         CAPSIM_LBM_ALL_Q(CAPSIM_LBM_STORE)
       }
     }
-#pragma GCC ivdep
+    CAPSIM_IVDEP
     for (int x = last < 0 ? 0 : n; x < n; ++x) { // rows of fewer than 8 cells
       double f[k::Q], o[k::Q], r, u, v, w;
       CAPSIM_LBM_ALL_Q(CAPSIM_LBM_LOAD)
@@ -261,14 +269,14 @@ void fields_row(const RowArgs& a, int y, int z) {
     const int last = n - 8; // chunks as in update_row, the last one overlapping
     for (int x0 = 0; x0 <= last; x0 = x0 == last ? n : std::min(x0 + 8, last)) {
       CAPSIM_LBM_ALL_Q(CAPSIM_LBM_PREFETCH_SRC)
-#pragma GCC ivdep
+      CAPSIM_IVDEP
       for (int x = x0; x < x0 + 8; ++x) {
         double f[k::Q];
         CAPSIM_LBM_ALL_Q(CAPSIM_LBM_LOAD)
         k::moments<kForce>(f, a.relax, rho[x], ux[x], uy[x], uz[x]);
       }
     }
-#pragma GCC ivdep
+    CAPSIM_IVDEP
     for (int x = last < 0 ? 0 : n; x < n; ++x) { // rows of fewer than 8 cells
       double f[k::Q];
       CAPSIM_LBM_ALL_Q(CAPSIM_LBM_LOAD)
@@ -594,6 +602,63 @@ std::span<std::uint8_t> LbmD3Q19::cell_flags() {
   // caller changes any.
   refresh_fields();
   return flags_;
+}
+
+// ------------------------------------------------------------------------------------------
+// Checkpoint. Both lattices are saved whole (ghost layer included): f_[cur_] is the next
+// update's source, f_[1 - cur_] the source of the last one, from which stale fields are
+// recomputed. Fields that are up to date are saved as they are, because reinitialise() sets
+// the fields of re-initialised cells directly (they are then not a function of f_ alone).
+void LbmD3Q19::save_state(StateWriter& out) const {
+  out.put_value<std::int32_t>("extent", nx_);
+  out.put_value<std::int32_t>("extent_y", ny_);
+  out.put_value<std::int32_t>("extent_z", nz_);
+  out.put_value<std::int32_t>("current", cur_);
+  out.put("f0", f_[0]);
+  out.put("f1", f_[1]);
+  out.put("flags", flags_);
+  const double wp[6] = {wall_p_[0][0], wall_p_[0][1], wall_p_[0][2],
+                        wall_p_[1][0], wall_p_[1][1], wall_p_[1][2]};
+  out.put("wall_momentum", std::span<const double>(wp));
+  out.put_bool("fields_stale", fields_stale_);
+  out.put_bool("fields_wanted", fields_wanted_);
+  if (!fields_stale_) {
+    out.put("rho", rho_);
+    out.put("ux", ux_);
+    out.put("uy", uy_);
+    out.put("uz", uz_);
+  }
+}
+
+void LbmD3Q19::load_state(StateReader& in) {
+  const int x = in.get_value<std::int32_t>("extent");
+  const int y = in.get_value<std::int32_t>("extent_y");
+  const int z = in.get_value<std::int32_t>("extent_z");
+  if (x != nx_ || y != ny_ || z != nz_)
+    in.fail(fmt::format("lbm_d3q19 grid {}x{}x{} in the checkpoint, {}x{}x{} in the scene", x, y, z,
+                        nx_, ny_, nz_));
+  const int cur = in.get_value<std::int32_t>("current");
+  if (cur != 0 && cur != 1) in.fail(fmt::format("lbm_d3q19 lattice index {} (0 or 1)", cur));
+  in.get("f0", f_[0]);
+  in.get("f1", f_[1]);
+  in.get("flags", flags_);
+  for (std::size_t i = 0; i < flags_.size(); ++i)
+    if (flags_[i] > cell_solid)
+      in.fail(fmt::format("lbm_d3q19 cell flag {} at cell {}", flags_[i], i));
+  double wp[6];
+  in.get("wall_momentum", std::span<double>(wp));
+  wall_p_[0] = {wp[0], wp[1], wp[2]};
+  wall_p_[1] = {wp[3], wp[4], wp[5]};
+  const bool stale = in.get_bool("fields_stale");
+  fields_wanted_ = in.get_bool("fields_wanted");
+  if (!stale) {
+    in.get("rho", rho_);
+    in.get("ux", ux_);
+    in.get("uy", uy_);
+    in.get("uz", uz_);
+  }
+  cur_ = cur;
+  fields_stale_ = stale;
 }
 
 // ------------------------------------------------------------------------------------------

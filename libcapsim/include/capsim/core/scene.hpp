@@ -56,6 +56,8 @@ struct OutputConfig {
   std::int64_t timeseries_interval = 100; ///< steps between timeseries.csv rows (0: off)
   std::int64_t snapshot_interval = 0;     ///< steps between VTK snapshots (0: off)
   bool progress = true;                   ///< progress line when stdout is a terminal
+  std::int64_t checkpoint_interval = 0;   ///< steps between checkpoints (0: only on a signal)
+  bool checkpoint_final = false;          ///< also checkpoint when the run completes
   static const Schema& schema();
   static OutputConfig from(const ParamSet& p);
 };

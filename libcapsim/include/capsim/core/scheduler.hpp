@@ -6,6 +6,7 @@
 #include <capsim/core/registry.hpp>
 #include <capsim/core/scene.hpp>
 #include <capsim/core/units.hpp>
+#include <capsim/io/state.hpp>
 
 #include <array>
 #include <cstdint>
@@ -90,14 +91,30 @@ public:
   double total_seconds() const;
   /// Per-phase timing table (phase, seconds, percent, ms per step).
   std::string timing_table() const;
+  /// The checks phase on demand: scans every module, throws NumericalInstability naming the
+  /// step, module and location of the first invalid value (the output writer runs it before
+  /// each checkpoint, so that a checkpoint never holds a state that has already gone bad).
+  void check_state() const { check_finite(); }
+  /// True if the last run() ended before its steps because an observer asked it to stop.
+  bool stopped_early() const { return stopped_early_; }
+
+  /// Checkpoint: the step counter and the whole state of every module of the system, one
+  /// section each, in the order "scheduler", "fluid", "body:<name>"..., "links", "coupling",
+  /// "adhesion:<name>"..., then "timing" (phase seconds; not part of the physical state).
+  void save_state(StateWriter& out) const;
+  /// Restores what save_state wrote into a system built from the same scene, before run().
+  /// Runs the stability guards but not the initial geometry update: links, flags and the
+  /// coupling's buffers come from the checkpoint, so the continued run is bit-identical.
+  void load_state(StateReader& in);
 
 private:
-  void check_finite();
+  void check_finite() const;
   System& sys_;
   RunConfig run_;
   Log log_;
   std::int64_t step_ = 0;
   bool initialised_ = false;
+  bool stopped_early_ = false;
   std::array<double, phase_count> seconds_{};
   RunObserver* observer_ = nullptr;
   Observables scratch_;

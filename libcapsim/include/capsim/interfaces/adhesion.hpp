@@ -10,6 +10,7 @@
 
 #include <capsim/interfaces/common.hpp>
 #include <capsim/interfaces/elastic_body.hpp>
+#include <capsim/io/state.hpp>
 
 #include <cstddef>
 #include <string>
@@ -47,6 +48,16 @@ public:
   /// Moves the events recorded since the last call into `out` (sets stream and columns,
   /// replaces rows). Models without events leave `out.rows` empty; that is the default.
   virtual void drain_events(EventTable& out) { out.clear(); }
+  // --- checkpoint ------------------------------------------------------------------------
+  /// Writes the module's whole state -- everything a later step or output depends on -- into
+  /// `out`. Called between steps; restore with load_state on a module built from the same
+  /// scene. Caches that are recomputed bit for bit from the saved state may be left out.
+  virtual void save_state(StateWriter& out) const;
+  /// Restores what save_state wrote; throws CheckpointError (StateReader::fail) if it does not
+  /// fit this module (other sizes, other records). After a failed load the module must not
+  /// be stepped (the driver stops). The default of both throws CheckpointError naming the
+  /// model: a module that cannot checkpoint says so instead of losing state silently.
+  virtual void load_state(StateReader& in);
 };
 
 } // namespace capsim

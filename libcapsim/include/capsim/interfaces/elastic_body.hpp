@@ -14,6 +14,7 @@
 
 #include <capsim/core/units.hpp>
 #include <capsim/interfaces/common.hpp>
+#include <capsim/io/state.hpp>
 
 #include <algorithm>
 #include <cstddef>
@@ -85,7 +86,20 @@ public:
   virtual void observe(Observables& out) const = 0;
   virtual std::size_t memory_bytes() const = 0;
 
+  // --- checkpoint ------------------------------------------------------------------------
+  /// Writes the node set (positions, velocities, force accumulators, fixed flags), then
+  /// save_extra_state(). Restore with load_state on a body built from the same scene.
+  void save_state(StateWriter& out) const;
+  /// Restores what save_state wrote; throws CheckpointError if the node count differs.
+  void load_state(StateReader& in);
+
 protected:
+  /// State a body keeps beyond its NodeSet (none for the lattice-spring bodies: their
+  /// integrator work arrays are scratch). Override both if your body has any.
+  virtual void save_extra_state(StateWriter& /*out*/) const {}
+  virtual void load_extra_state(StateReader& /*in*/) {}
+  /// Called after load_state: drop caches that depend on the node positions.
+  virtual void on_state_loaded() {}
   NodeSet nodes_;
 
 private:

@@ -17,6 +17,7 @@
 
 #include <capsim/core/units.hpp>
 #include <capsim/interfaces/common.hpp>
+#include <capsim/io/state.hpp>
 
 #include <cstddef>
 #include <cstdint>
@@ -112,6 +113,16 @@ public:
   virtual void report(GroupReport& report, const Units& units) const = 0;
   virtual void observe(Observables& out) const = 0;
   virtual std::size_t memory_bytes() const = 0;
+  // --- checkpoint ------------------------------------------------------------------------
+  /// Writes the module's whole state -- everything a later step or output depends on -- into
+  /// `out`. Called between steps; restore with load_state on a module built from the same
+  /// scene. Caches that are recomputed bit for bit from the saved state may be left out.
+  virtual void save_state(StateWriter& out) const;
+  /// Restores what save_state wrote; throws CheckpointError (StateReader::fail) if it does not
+  /// fit this module (other sizes, other records). After a failed load the module must not
+  /// be stepped (the driver stops). The default of both throws CheckpointError naming the
+  /// model: a module that cannot checkpoint says so instead of losing state silently.
+  virtual void load_state(StateReader& in);
 };
 
 } // namespace capsim

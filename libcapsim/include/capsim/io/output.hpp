@@ -7,6 +7,13 @@
 //   snapshots/*.vti   fluid fields;  snapshots/<body>_*.vtp  body nodes and surfaces
 //   snapshots.pvd     the ParaView index of all snapshots
 //   <name>.<stream>.csv  discrete events of an adhesion model (Bell: ruptures.csv rows)
+//   checkpoint.ckpt   the last checkpoint (every output.checkpoint_interval steps, on a stop
+//                     signal, and at the end with output.checkpoint_final); replaced atomically
+//   failure/          on a numerical failure: snapshots of the failing state, its state archive
+//                     (failure/state.ckpt, for inspection) and error.txt
+// Every file is either replaced atomically or appended to; a checkpoint records the length of
+// each appended file, and restore() cuts them back to it, so a restarted run continues the
+// files exactly as an uninterrupted run writes them.
 #pragma once
 
 #include <capsim/core/scheduler.hpp>
@@ -26,6 +33,21 @@ public:
   void on_start(const Scheduler& s) override;
   void on_step(const Scheduler& s) override;
   void on_finish(const Scheduler& s) override;
+  /// True once SIGINT/SIGTERM arrived (if the driver installed the handlers, io/signals.hpp).
+  bool stop_requested() const override;
+
+  /// Continues a run from a checkpoint: restores every module (Scheduler::load_state) and cuts
+  /// the appended outputs back to their length at the checkpoint. Call before Scheduler::run.
+  /// Throws CheckpointError for a truncated, corrupted or mismatched checkpoint.
+  void restore(Scheduler& s, const std::string& checkpoint_path);
+  /// The same from the bytes of a checkpoint; verify_checksum = false only for the fuzzer.
+  void restore_bytes(Scheduler& s, std::string_view bytes, const std::string& origin,
+                     bool verify_checksum = true);
+  /// Writes <dir>/checkpoint.ckpt now (atomically).
+  void write_checkpoint(const Scheduler& s);
+  /// After a failure: snapshots and the state archive of the failing state in <dir>/failure/.
+  void write_failure(const Scheduler& s, const std::string& what);
+  std::string checkpoint_path() const { return dir_ + "/checkpoint.ckpt"; }
 
   /// Gathers every module's observables into `out` (prefixed by instance name).
   static void observe_all(const System& sys, std::int64_t step, Observables& out);
@@ -42,12 +64,16 @@ private:
   std::ofstream csv_;
   std::vector<std::string> columns_;
   void write_events(const Scheduler& s);
+  void write_snapshot_files(const Scheduler& s, const std::string& folder, PvdIndex* index);
+  std::string event_path(const Scheduler& s, std::size_t i, const std::string& stream) const;
+  std::string checkpoint_bytes(const Scheduler& s);
   Observables obs_;
   std::vector<EventTable> events_;         ///< one per adhesion instance
   std::vector<std::ofstream> event_files_; ///< opened on the first event
   PvdIndex pvd_;
   double wall_start_ = 0;
   std::int64_t first_step_ = 0;
+  std::vector<std::string> event_streams_; ///< stream name per adhesion instance, once known
 };
 
 } // namespace capsim::io

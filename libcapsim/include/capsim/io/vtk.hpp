@@ -18,14 +18,16 @@ std::string vtp_body(const ElasticBody& body);
 
 class PvdIndex {
 public:
-  void add(double time, const std::string& part, const std::string& file);
-  std::string str() const;
-
-private:
   struct Entry {
     double time;
     std::string part, file;
   };
+  void add(double time, const std::string& part, const std::string& file);
+  std::string str() const;
+  const std::vector<Entry>& entries() const { return entries_; }
+  void clear() { entries_.clear(); }
+
+private:
   std::vector<Entry> entries_;
 };
 

@@ -117,6 +117,8 @@ public:
   /// pairs_in_range, energy, mean_pair_force (mean -dU/dr over pairs, positive = repulsive).
   void observe(Observables& out) const override;
   std::size_t memory_bytes() const override;
+  void save_state(StateWriter& out) const override;
+  void load_state(StateReader& in) override;
 
   const MorseParams& params() const { return params_; }
   const MorsePotential& potential() const { return pot_; }

@@ -118,6 +118,8 @@ public:
   void report(GroupReport& report, const Units& units) const override;
   void observe(Observables& out) const override;
   std::size_t memory_bytes() const override;
+  void save_state(StateWriter& out) const override;
+  void load_state(StateReader& in) override;
 
   // --- extras (not in the interface) -----------------------------------------------------
   const LbmD3Q19Params& params() const { return params_; }

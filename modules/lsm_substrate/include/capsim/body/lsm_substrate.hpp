@@ -106,6 +106,8 @@ public:
   double node_mass() const override { return p_.integrator.mass; }
   void check_stability(double dt) const override;
   void advance(const StepInfo& step) override;
+  /// After a checkpoint restore: the Verlet force cache refers to the old positions.
+  void on_state_loaded() override { work_.verlet_force_valid = false; }
   double elastic_energy() const override;
   void report(GroupReport& report, const Units& units) const override;
   void observe(Observables& out) const override;

@@ -1,0 +1,170 @@
+#include <capsim/core/version.hpp>
+#include <capsim/io/checkpoint.hpp>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fmt/format.h>
+#include <sstream>
+#include <zlib.h>
+
+namespace capsim::io {
+
+std::uint32_t crc32(std::string_view bytes) {
+  uLong c = ::crc32(0L, Z_NULL, 0);
+  // zlib takes uInt lengths: feed large buffers in pieces.
+  const char* p = bytes.data();
+  std::size_t left = bytes.size();
+  while (left > 0) {
+    const auto n = static_cast<uInt>(std::min<std::size_t>(left, 1u << 30));
+    c = ::crc32(c, reinterpret_cast<const Bytef*>(p), n);
+    p += n;
+    left -= n;
+  }
+  return static_cast<std::uint32_t>(c);
+}
+
+std::string checkpoint_scene_text(const Scene& scene) {
+  Scene s = scene;
+  s.run.steps = 0;
+  s.run.threads = 1;
+  s.run.check_interval = 1;
+  s.output = OutputConfig{};
+  s.output.dir.assign(1, '-'); // (operator= of a literal trips GCC 12 bug 105329)
+  return to_yaml(s);
+}
+
+std::uint32_t scene_hash(const Scene& scene) {
+  return crc32(checkpoint_scene_text(scene));
+}
+
+namespace {
+template <class T>
+void put(std::string& s, T v) {
+  s.append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+
+class Cursor {
+public:
+  Cursor(std::string_view b, const std::string& origin) : b_(b), origin_(origin) {}
+  [[noreturn]] void fail(const std::string& msg) const {
+    throw CheckpointError(fmt::format("checkpoint '{}': {}", origin_, msg));
+  }
+  template <class T>
+  T take(const char* what) {
+    if (b_.size() - pos_ < sizeof(T))
+      fail(fmt::format("truncated: the file ends inside the {} field", what));
+    T v;
+    std::memcpy(&v, b_.data() + pos_, sizeof v);
+    pos_ += sizeof v;
+    return v;
+  }
+  std::string_view take_bytes(std::uint64_t n, const char* what) {
+    if (n > b_.size() - pos_)
+      fail(fmt::format("truncated: the {} needs {} bytes, {} are left", what, n, b_.size() - pos_));
+    const std::string_view v = b_.substr(pos_, std::size_t(n));
+    pos_ += std::size_t(n);
+    return v;
+  }
+  std::size_t left() const { return b_.size() - pos_; }
+
+private:
+  std::string_view b_;
+  const std::string& origin_;
+  std::size_t pos_ = 16;
+};
+} // namespace
+
+std::string encode_checkpoint(const Scene& scene, std::int64_t step, std::string_view payload) {
+  const std::string text = checkpoint_scene_text(scene);
+  const std::string ver = version();
+  std::string body;
+  body.reserve(payload.size() + text.size() + 64);
+  put<std::int64_t>(body, step);
+  put<std::uint32_t>(body, crc32(text));
+  put<std::uint32_t>(body, static_cast<std::uint32_t>(ver.size()));
+  body += ver;
+  put<std::uint64_t>(body, text.size());
+  body += text;
+  put<std::uint64_t>(body, payload.size());
+  body.append(payload);
+  std::string out(checkpoint_magic, sizeof checkpoint_magic);
+  put<std::uint32_t>(out, checkpoint_format_version);
+  put<std::uint32_t>(out, crc32(body));
+  out += body;
+  return out;
+}
+
+CheckpointFile decode_checkpoint(std::string_view bytes, const std::string& origin,
+                                 bool verify_checksum) {
+  Cursor c(bytes, origin);
+  if (bytes.size() < 16)
+    c.fail(fmt::format("truncated: {} bytes, a checkpoint has at least 16", bytes.size()));
+  if (std::memcmp(bytes.data(), checkpoint_magic, sizeof checkpoint_magic) != 0)
+    c.fail("not a capsim checkpoint (the file does not start with \"CAPSIMCK\")");
+  CheckpointFile f;
+  std::memcpy(&f.version, bytes.data() + 8, 4);
+  if (f.version != checkpoint_format_version)
+    c.fail(fmt::format("format version {}; this capsim ({}) reads version {} only", f.version,
+                       version(), checkpoint_format_version));
+  std::uint32_t stored = 0;
+  std::memcpy(&stored, bytes.data() + 12, 4);
+  if (verify_checksum) {
+    const std::uint32_t actual = crc32(bytes.substr(16));
+    if (actual != stored)
+      c.fail(fmt::format("checksum mismatch (stored {:08x}, computed {:08x}): the file is "
+                         "corrupted or truncated",
+                         stored, actual));
+  }
+  f.step = c.take<std::int64_t>("step");
+  if (f.step < 0) c.fail(fmt::format("negative step {}", f.step));
+  f.scene_hash = c.take<std::uint32_t>("scene hash");
+  const auto nver = c.take<std::uint32_t>("version length");
+  if (nver > 256) c.fail(fmt::format("version text of {} bytes", nver));
+  f.capsim_version = std::string(c.take_bytes(nver, "version text"));
+  const auto ntext = c.take<std::uint64_t>("scene length");
+  f.scene_text = std::string(c.take_bytes(ntext, "scene text"));
+  if (verify_checksum && crc32(f.scene_text) != f.scene_hash)
+    c.fail("the scene hash does not match the scene text (corrupted file)");
+  const auto npay = c.take<std::uint64_t>("payload length");
+  f.payload = c.take_bytes(npay, "state payload");
+  if (c.left() != 0) c.fail(fmt::format("{} bytes after the end of the payload", c.left()));
+  return f;
+}
+
+void require_same_scene(const CheckpointFile& file, const Scene& scene, const std::string& origin) {
+  const std::string now = checkpoint_scene_text(scene);
+  if (crc32(now) == file.scene_hash && now == file.scene_text) return;
+  std::istringstream a(file.scene_text), b(now);
+  std::string la, lb;
+  int line = 0;
+  while (true) {
+    ++line;
+    const bool ga = bool(std::getline(a, la)), gb = bool(std::getline(b, lb));
+    if (!ga && !gb) break;
+    if (!ga) la = "(end)";
+    if (!gb) lb = "(end)";
+    if (la != lb || !ga || !gb) break;
+  }
+  throw CheckpointError(fmt::format(
+      "checkpoint '{}' was written for a different scene (hash {:08x}, this scene {:08x}); first "
+      "difference at line {} of the effective scene: checkpoint '{}', scene '{}'. Only run.steps, "
+      "run.threads, run.check_interval and output.* may change on a restart",
+      origin, file.scene_hash, crc32(now), line, la, lb));
+}
+
+std::string read_file(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw IoError(fmt::format("cannot read '{}': {}", path, std::strerror(errno)));
+  std::string s;
+  char buf[1 << 16];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0)
+    s.append(buf, n);
+  const bool err = std::ferror(f) != 0;
+  std::fclose(f);
+  if (err) throw IoError(fmt::format("cannot read '{}'", path));
+  return s;
+}
+
+} // namespace capsim::io
