@@ -22,6 +22,7 @@
 #include <limits>
 #include <map>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 
 namespace capsim::coupling {
@@ -72,15 +73,40 @@ struct RawHit {
   double w[3];
 };
 
+/// A list that grows without shrinking: v.size() is the capacity, n the length (appending is a
+/// store, the growth out of line).
+template <class T>
+struct Pool {
+  std::vector<T> v;
+  std::size_t n = 0;
+  [[gnu::noinline]] void grow() { v.resize(std::max<std::size_t>(64, 2 * v.size())); }
+  [[gnu::always_inline]] void append(const T& x) {
+    if (n == v.size()) [[unlikely]]
+      grow();
+    v[n++] = x;
+  }
+  const T* begin() const { return v.data(); }
+  const T* end() const { return v.data() + n; }
+};
+
 struct BodyState {
   ElasticBody* body = nullptr;
-  // Static-body cache: positions of the last update; when they are bitwise the same, the
-  // body's solid cells and raw crossings are reused (only the flag tests are redone).
+  // Static-body cache: positions of the last update; when they are bitwise the same
+  // (`unchanged`), the body's classification records (raw_solid) and raw crossings (fam) are
+  // reused and only the flag tests are redone.
   std::vector<double> cx, cy, cz;
   bool cache_valid = false, unchanged = false;
-  std::vector<SolidRec> solid_cache;
-  std::vector<RawHit> hits;
-  std::array<std::vector<RawHit>, 9> fam_hits; // per-family lists (threaded rasterisation)
+  bool was_static = false; // `unchanged` at the last update (the static set of the transitions)
+  // Raw crossings: list [c * 9 + F] holds family F of triangle chunk c (triangles split into
+  // `chunks` contiguous ranges, one per thread); read in family order, chunks in order, they
+  // are the same sequence for any chunk count.
+  std::vector<Pool<RawHit>> fam;
+  int chunks = 0;
+  std::vector<Pool<ZCross>> zcs;         // z crossings per chunk (classification)
+  std::vector<SolidRec> raw_solid;       // classification output, before deduplication
+  std::vector<SolidRec> solid, work;     // this body's solid cells after the last update
+  std::vector<SolidRec> kstatic;         // raw_solid deduplicated among the static bodies
+  bool solid_is_kstatic = false;         // `solid` holds exactly `kstatic`
   std::vector<std::int32_t> tris;        // 3 node indices per triangle (quads split along 0-2)
   std::vector<std::uint8_t> tri_surface; // index of the surface each triangle belongs to
   bool closed = true;                    // every surface closed (each edge shared by two faces)
@@ -88,12 +114,13 @@ struct BodyState {
   std::size_t nodes = 0;
   std::vector<double> f_prev, f_cur, v_prev, vbar, imp; // 3 per node, xyz interleaved
   bool imp_pending = false;
+  bool still = false; // every vbar component is zero (wall velocities are exactly zero)
   std::array<double, 3> force{};
   std::size_t links = 0;
   CouplingStability stab;
   // work arrays
   std::vector<Tri> tv;
-  std::vector<ZCross> zc, zs;
+  std::vector<ZCross> zs;
   std::vector<std::int32_t> col_start;
 };
 
@@ -112,7 +139,10 @@ struct detail::BounceBackState {
   std::uint32_t epoch = 0;
   std::vector<std::uint32_t> linkbits; // bit q: link (cell, q) exists; bit 31: cell verified
 
-  std::vector<SolidRec> cur, prev, covered, uncovered;
+  std::vector<SolidRec> covered, uncovered;
+  // Static bodies (positions unchanged since the last update): smark[c] = 1 for the cells of
+  // their deduplicated solid records (kstatic). Rebuilt when the static set changes.
+  std::vector<std::uint8_t> smark;
   std::vector<std::int64_t> re_cell;
   std::vector<double> re_rho, re_ux, re_uy, re_uz;
 
@@ -136,10 +166,14 @@ struct detail::BounceBackState {
   double max_wall_speed = 0;
 
   std::int64_t wrap_cell(int x, int y, int z) const {
-    x %= ext.nx;
-    if (x < 0) x += ext.nx;
-    y %= ext.ny;
-    if (y < 0) y += ext.ny;
+    if (unsigned(x) >= unsigned(ext.nx)) {
+      x %= ext.nx;
+      if (x < 0) x += ext.nx;
+    }
+    if (unsigned(y) >= unsigned(ext.ny)) {
+      y %= ext.ny;
+      if (y < 0) y += ext.ny;
+    }
     return x + std::int64_t(ext.nx) * (y + std::int64_t(ext.ny) * z);
   }
 };
@@ -243,6 +277,7 @@ void BounceBack::bind(Fluid& fluid, std::span<ElasticBody* const> bodies) {
     m.bodies.push_back(std::move(s));
   }
   m.stamp.assign(std::size_t(m.ncell), 0);
+  m.smark.assign(std::size_t(m.ncell), 0);
   m.linkbits.assign(std::size_t(m.ncell), 0);
   m.first = true;
 }
@@ -266,10 +301,14 @@ double detail_max_eigen(const double* a) {
   return q + 2.0 * p * std::cos(std::acos(r) / 3.0);
 }
 
-// Classification of one body: z-line crossings -> sorted per column -> solid cells.
-void classify_body(detail::BounceBackState& m, BodyState& s, std::uint16_t bi) {
+/// Columns of a body's classification: the integer (X, Y) inside its nodes' x-y bounding box.
+struct Columns {
+  int X0 = 0, X1 = -1, Y0 = 0, Y1 = -1, ncx = 0;
+  bool empty() const { return X0 > X1 || Y0 > Y1; }
+};
+
+Columns body_columns(const BodyState& s) {
   const auto& nd = s.body->nodes();
-  const std::size_t nt = s.tv.size();
   double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
   for (std::size_t i = 0; i < s.nodes; ++i) {
     xmin = std::min(xmin, nd.x[i]);
@@ -277,39 +316,137 @@ void classify_body(detail::BounceBackState& m, BodyState& s, std::uint16_t bi) {
     ymin = std::min(ymin, nd.y[i]);
     ymax = std::max(ymax, nd.y[i]);
   }
-  if (nt == 0 || !(xmax >= xmin)) return;
-  const int X0 = int(std::ceil(xmin)), X1 = int(std::floor(xmax));
-  const int Y0 = int(std::ceil(ymin)), Y1 = int(std::floor(ymax));
-  if (X0 > X1 || Y0 > Y1) return;
-  const int ncx = X1 - X0 + 1, ncy = Y1 - Y0 + 1;
-  const std::size_t ncol = std::size_t(ncx) * std::size_t(ncy);
-  s.zc.clear();
-  for (std::size_t t = 0; t < nt; ++t) {
-    detail::rasterise<2>(s.tv[t], [&](const Hit& h) {
-      ZCross z;
-      z.col = (h.U - X0) + ncx * (h.V - Y0);
-      z.tri = std::int32_t(t);
-      z.z = h.s;
-      z.l1 = float(h.l1);
-      z.l2 = float(h.l2);
-      // Normal up (side +1): walking down we enter the solid (+1); normal down: we leave it.
-      // The far side (below) is z < first lattice point above the crossing (raster.hpp).
-      z.sign = h.side > 0 ? 1 : -1;
-      z.k = detail::first_above(h.s, h.side, s.tv[t]) - 1;
-      s.zc.push_back(z);
-    });
+  Columns c;
+  if (s.tv.empty() || !(xmax >= xmin)) return c;
+  c.X0 = int(std::ceil(xmin));
+  c.X1 = int(std::floor(xmax));
+  c.Y0 = int(std::ceil(ymin));
+  c.Y1 = int(std::floor(ymax));
+  c.ncx = c.X1 - c.X0 + 1;
+  return c;
+}
+
+/// The crossings of family F with triangle t: raw link crossings into `out` and, for the
+/// z family when `zc` is given, the classification crossings (the same hits).
+template <int F>
+[[gnu::always_inline]] inline void tri_family(const detail::BounceBackState& m, const Tri& tri,
+                                              std::int32_t t, Pool<RawHit>& out, Pool<ZCross>* zc,
+                                              const Columns& cols) {
+  constexpr detail::Family f = detail::kFamilies[F];
+  const int nz = m.ext.nz;
+  const int qplus = m.qdir[f.d[0] + 1][f.d[1] + 1][f.d[2] + 1];
+  const int qminus = m.qdir[1 - f.d[0]][1 - f.d[1]][1 - f.d[2]];
+  detail::rasterise<F>(tri, [&](const Hit& h) {
+    // The segment (S0 - 1, S0) holds the crossing, S0 = first lattice point above it.
+    const int S0 = detail::first_above(h.s, h.side, tri);
+    if constexpr (F == 2) {
+      if (zc) {
+        ZCross z;
+        z.col = (h.U - cols.X0) + cols.ncx * (h.V - cols.Y0);
+        z.tri = t;
+        z.z = h.s;
+        z.l1 = float(h.l1);
+        z.l2 = float(h.l2);
+        // Normal up (side +1): walking down we enter the solid (+1); normal down: we leave
+        // it. The far side (below) is z < first lattice point above the crossing.
+        z.sign = h.side > 0 ? 1 : -1;
+        z.k = S0 - 1;
+        zc->append(z);
+      }
+    }
+    int Ss, Sf, q;
+    if (h.side > 0) { // fluid at larger s
+      Sf = S0;
+      Ss = S0 - 1;
+      q = qminus;
+    } else {
+      Ss = S0;
+      Sf = S0 - 1;
+      q = qplus;
+    }
+    auto coord = [&](int S, int k) { return h.U * f.alpha[k] + h.V * f.beta[k] + S * f.d[k]; };
+    const int zf = coord(Sf, 2), zs = coord(Ss, 2);
+    if (zf < 0 || zf >= nz || zs < 0 || zs >= nz) return; // the flat walls take it
+    RawHit r;
+    r.cf = m.wrap_cell(coord(Sf, 0), coord(Sf, 1), zf);
+    r.cs = m.wrap_cell(coord(Ss, 0), coord(Ss, 1), zs);
+    r.tri = t;
+    r.q = std::int8_t(q);
+    r.family = std::int8_t(F);
+    r.w[0] = h.l0;
+    r.w[1] = h.l1;
+    r.w[2] = h.l2;
+    out.append(r);
+  });
+}
+
+/// One pass over the triangles [t0, t1) for all 9 families (each triangle's vertices loaded
+/// once): family F into out[F], the z crossings into zc (nullptr: no classification).
+template <std::size_t... F>
+void raster_range(const detail::BounceBackState& m, const BodyState& s, std::size_t t0,
+                  std::size_t t1, Pool<RawHit>* out, Pool<ZCross>* zc, const Columns& cols,
+                  std::index_sequence<F...>) {
+  for (std::size_t t = t0; t < t1; ++t) {
+    const Tri& tri = s.tv[t];
+    (tri_family<int(F)>(m, tri, std::int32_t(t), out[F], zc, cols), ...);
   }
-  // Counting sort by column.
+}
+
+/// Rasterises body s (all families, and the z crossings for the classification) on `threads`
+/// threads: the triangles are split into contiguous chunks, one per thread, each with its own
+/// lists; read in chunk order they are the single-thread sequence.
+void raster_body(const detail::BounceBackState& m, BodyState& s, int threads, const Columns& cols) {
+  const std::size_t nt = s.tv.size();
+  const int nch = (threads > 1 && nt >= 256) ? threads : 1;
+  if (s.chunks != nch) {
+    s.fam.resize(std::size_t(nch) * 9);
+    s.zcs.resize(std::size_t(nch));
+    s.chunks = nch;
+  }
+  Pool<ZCross>* zc0 = cols.empty() ? nullptr : s.zcs.data();
+  auto run = [&](int c) {
+    for (int F = 0; F < 9; ++F)
+      s.fam[std::size_t(c) * 9 + std::size_t(F)].n = 0;
+    s.zcs[std::size_t(c)].n = 0;
+    const std::size_t t0 = nt * std::size_t(c) / std::size_t(nch);
+    const std::size_t t1 = nt * std::size_t(c + 1) / std::size_t(nch);
+    raster_range(m, s, t0, t1, &s.fam[std::size_t(c) * 9], zc0 ? zc0 + c : nullptr, cols,
+                 std::make_index_sequence<9>{});
+  };
+  if (nch == 1) {
+    run(0);
+    return;
+  }
+#pragma omp parallel for schedule(static, 1) num_threads(nch)
+  for (int c = 0; c < nch; ++c)
+    run(c);
+}
+
+// Classification of one body from its z crossings: sorted per column -> solid cells
+// (s.raw_solid, before deduplication against other bodies).
+void classify_body(detail::BounceBackState& m, BodyState& s, std::uint16_t bi,
+                   const Columns& cols) {
+  s.raw_solid.clear();
+  if (cols.empty()) return;
+  const int X0 = cols.X0, X1 = cols.X1, Y0 = cols.Y0, Y1 = cols.Y1, ncx = cols.ncx;
+  const int ncy = Y1 - Y0 + 1;
+  const std::size_t ncol = std::size_t(ncx) * std::size_t(ncy);
+  // Counting sort by column (stable: chunks in order, each in triangle order).
   s.col_start.assign(ncol + 1, 0);
-  for (const ZCross& z : s.zc)
-    s.col_start[std::size_t(z.col) + 1]++;
+  std::size_t nzc = 0;
+  for (int c = 0; c < s.chunks; ++c) {
+    for (const ZCross& z : s.zcs[std::size_t(c)])
+      s.col_start[std::size_t(z.col) + 1]++;
+    nzc += s.zcs[std::size_t(c)].n;
+  }
   for (std::size_t i = 0; i < ncol; ++i)
     s.col_start[i + 1] += s.col_start[i];
-  s.zs.resize(s.zc.size());
+  s.zs.resize(nzc);
   {
     // col_start[i] is used as a cursor, then restored.
-    for (const ZCross& z : s.zc)
-      s.zs[std::size_t(s.col_start[std::size_t(z.col)]++)] = z;
+    for (int c = 0; c < s.chunks; ++c)
+      for (const ZCross& z : s.zcs[std::size_t(c)])
+        s.zs[std::size_t(s.col_start[std::size_t(z.col)]++)] = z;
     for (std::size_t i = ncol; i > 0; --i)
       s.col_start[i] = s.col_start[i - 1];
     s.col_start[0] = 0;
@@ -348,13 +485,14 @@ void classify_body(detail::BounceBackState& m, BodyState& s, std::uint16_t bi) {
       int depth = 0;
       int top = nz - 1; // highest cell not yet assigned
       const ZCross* above = nullptr;
+      const std::int64_t colcell = m.wrap_cell(X, Y, 0);
       auto emit = [&](int lo, int hi, const ZCross* below) {
         lo = std::max(lo, 0);
         hi = std::min(hi, nz - 1);
         for (int zc = hi; zc >= lo; --zc) {
           const ZCross* near = above;
           if (!near || (below && std::abs(below->z - zc) < std::abs(above->z - zc))) near = below;
-          m.cur.push_back({m.wrap_cell(X, Y, zc), near->tri, bi, near->l1, near->l2});
+          s.raw_solid.push_back({colcell + m.nxy * zc, near->tri, bi, near->l1, near->l2});
         }
       };
       for (int i = 0; i < n; ++i) {
@@ -367,88 +505,107 @@ void classify_body(detail::BounceBackState& m, BodyState& s, std::uint16_t bi) {
     }
 }
 
-template <int F>
-void raw_hits_family(detail::BounceBackState& m, BodyState& s, std::vector<RawHit>& out) {
-  constexpr detail::Family f = detail::kFamilies[F];
-  const int nz = m.ext.nz;
-  const int qplus = m.qdir[f.d[0] + 1][f.d[1] + 1][f.d[2] + 1];
-  const int qminus = m.qdir[1 - f.d[0]][1 - f.d[1]][1 - f.d[2]];
-  const std::size_t nt = s.tv.size();
-  for (std::size_t t = 0; t < nt; ++t) {
-    const Tri& tri = s.tv[t];
-    detail::rasterise<F>(tri, [&](const Hit& h) {
-      // The segment (S0 - 1, S0) holds the crossing, S0 = first lattice point above it.
-      const int S0 = detail::first_above(h.s, h.side, tri);
-      int Ss, Sf, q;
-      if (h.side > 0) { // fluid at larger s
-        Sf = S0;
-        Ss = S0 - 1;
-        q = qminus;
-      } else {
-        Ss = S0;
-        Sf = S0 - 1;
-        q = qplus;
-      }
-      auto coord = [&](int S, int k) { return h.U * f.alpha[k] + h.V * f.beta[k] + S * f.d[k]; };
-      const int zf = coord(Sf, 2), zs = coord(Ss, 2);
-      if (zf < 0 || zf >= nz || zs < 0 || zs >= nz) return; // the flat walls take it
-      RawHit r;
-      r.cf = m.wrap_cell(coord(Sf, 0), coord(Sf, 1), zf);
-      r.cs = m.wrap_cell(coord(Ss, 0), coord(Ss, 1), zs);
-      r.tri = std::int32_t(t);
-      r.q = std::int8_t(q);
-      r.family = std::int8_t(F);
-      r.w[0] = h.l0;
-      r.w[1] = h.l1;
-      r.w[2] = h.l2;
-      out.push_back(r);
-    });
-  }
-}
-
-/// All 9 families of one body into s.hits, in family order. With threads > 1 the families are
-/// rasterised concurrently into their own lists and concatenated in family order, so the
-/// result (and the link order) is the same for any thread count.
-void raw_hits(detail::BounceBackState& m, BodyState& s, int threads) {
-  using Fn = void (*)(detail::BounceBackState&, BodyState&, std::vector<RawHit>&);
-  static constexpr Fn fns[9] = {raw_hits_family<0>, raw_hits_family<1>, raw_hits_family<2>,
-                                raw_hits_family<3>, raw_hits_family<4>, raw_hits_family<5>,
-                                raw_hits_family<6>, raw_hits_family<7>, raw_hits_family<8>};
-  if (threads <= 1 || s.tv.size() < 256) {
-    for (const Fn f : fns)
-      f(m, s, s.hits);
-    return;
-  }
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (int F = 0; F < 9; ++F) {
-    s.fam_hits[std::size_t(F)].clear();
-    fns[F](m, s, s.fam_hits[std::size_t(F)]);
-  }
-  for (const auto& v : s.fam_hits)
-    s.hits.insert(s.hits.end(), v.begin(), v.end());
-}
-
-/// The flag tests on the raw crossings of one body, in their order: links, candidates.
+/// The flag tests on the raw crossings of one body, in family order (chunks in order): links,
+/// candidates.
 void find_links(detail::BounceBackState& m, BodyState& s, std::uint16_t bi, BoundaryLinks& L,
                 const std::uint8_t* flags) {
-  for (const RawHit& r : s.hits) {
-    const bool fluid_f = flags[r.cf] == cell_fluid, fluid_s = flags[r.cs] == cell_fluid;
-    if (!fluid_f) continue;
-    if (fluid_s) { // crossed twice within one segment: decided after all surfaces
-      m.cand.push_back({std::min(r.cf, r.cs), std::max(r.cf, r.cs), r.family,
-                        (std::uint32_t(bi) << 8) | s.tri_surface[std::size_t(r.tri)]});
+  for (int F = 0; F < 9; ++F)
+    for (int c = 0; c < s.chunks; ++c)
+      for (const RawHit& r : s.fam[std::size_t(c) * 9 + std::size_t(F)]) {
+        const bool fluid_f = flags[r.cf] == cell_fluid, fluid_s = flags[r.cs] == cell_fluid;
+        if (!fluid_f) continue;
+        if (fluid_s) { // crossed twice within one segment: decided after all surfaces
+          m.cand.push_back({std::min(r.cf, r.cs), std::max(r.cf, r.cs), r.family,
+                            (std::uint32_t(bi) << 8) | s.tri_surface[std::size_t(r.tri)]});
+          continue;
+        }
+        std::uint32_t& bits = m.linkbits[std::size_t(r.cf)];
+        if (bits & (1u << r.q)) continue; // another surface already links this segment
+        bits |= 1u << r.q;
+        L.cell.push_back(r.cf);
+        L.q.push_back(r.q);
+        m.lbody.push_back(bi);
+        const std::int32_t* id = &s.tris[3 * std::size_t(r.tri)];
+        m.ln.push_back(id[0]);
+        m.ln.push_back(id[1]);
+        m.ln.push_back(id[2]);
+        m.lw.push_back(r.w[0]);
+        m.lw.push_back(r.w[1]);
+        m.lw.push_back(r.w[2]);
+        ++s.links;
+      }
+}
+
+/// Transitions of the solid set (covered: solid now, fluid before; uncovered: the reverse)
+/// into m.covered / m.uncovered, the new solid records of each body into s.work. `fast`: the
+/// static bodies (s.unchanged) are skipped -- their cells stay solid and their records are
+/// kstatic -- which is exact unless a moving body claims a static cell (returns false, nothing
+/// changed but the stamps). Records are deduplicated in body order (the first claimer keeps a
+/// cell), exactly as one pass over all bodies' records.
+bool transitions(detail::BounceBackState& m, std::uint8_t* flags, bool fast, std::uint32_t E_solid,
+                 std::uint32_t E_unc) {
+  m.covered.clear();
+  m.uncovered.clear();
+  for (BodyState& s : m.bodies) {
+    if (fast && s.unchanged) continue;
+    s.work.clear();
+    for (const SolidRec& r : s.raw_solid) {
+      const std::size_t c = std::size_t(r.cell);
+      std::uint32_t& st = m.stamp[c];
+      if (st == E_solid) continue; // claimed twice (overlapping bodies or periodic images)
+      if (fast && m.smark[c]) return false;
+      st = E_solid;
+      if (flags[c] == cell_fluid) m.covered.push_back(r);
+      s.work.push_back(r);
+    }
+  }
+  for (BodyState& s : m.bodies) {
+    if (fast && s.unchanged) continue;
+    for (const SolidRec& r : s.solid) {
+      const std::size_t c = std::size_t(r.cell);
+      std::uint32_t& st = m.stamp[c];
+      if (st == E_solid || (fast && m.smark[c])) continue;
+      st = E_unc;
+      flags[c] = cell_fluid;
+      m.uncovered.push_back(r);
+    }
+  }
+  for (BodyState& s : m.bodies) {
+    if (fast && s.unchanged) {
+      if (!s.solid_is_kstatic) {
+        s.solid = s.kstatic;
+        s.solid_is_kstatic = true;
+      }
       continue;
     }
-    std::uint32_t& bits = m.linkbits[std::size_t(r.cf)];
-    if (bits & (1u << r.q)) continue; // another surface already links this segment
-    bits |= 1u << r.q;
-    L.cell.push_back(r.cf);
-    L.q.push_back(r.q);
-    m.lbody.push_back(bi);
-    const Tri& tri = s.tv[std::size_t(r.tri)];
-    m.ln.insert(m.ln.end(), {tri.id[0], tri.id[1], tri.id[2]});
-    m.lw.insert(m.lw.end(), {r.w[0], r.w[1], r.w[2]});
-    ++s.links;
+    std::swap(s.solid, s.work);
+    // a static body's records deduplicated against all bodies are a subsequence of kstatic
+    s.solid_is_kstatic = s.unchanged && s.solid.size() == s.kstatic.size();
+  }
+  return true;
+}
+
+/// Rebuilds kstatic and smark when the set of static bodies changed.
+void update_static_set(detail::BounceBackState& m, std::uint32_t E) {
+  bool changed = false;
+  for (const BodyState& s : m.bodies)
+    changed |= s.unchanged != s.was_static;
+  if (!changed) return;
+  for (BodyState& s : m.bodies)
+    for (const SolidRec& r : s.kstatic)
+      m.smark[std::size_t(r.cell)] = 0;
+  for (BodyState& s : m.bodies) {
+    s.kstatic.clear();
+    s.solid_is_kstatic = false;
+    s.was_static = s.unchanged;
+    if (!s.unchanged) continue;
+    for (const SolidRec& r : s.raw_solid) {
+      std::uint32_t& st = m.stamp[std::size_t(r.cell)];
+      if (st == E) continue;
+      st = E;
+      m.smark[std::size_t(r.cell)] = 1;
+      s.kstatic.push_back(r);
+    }
   }
 }
 
@@ -476,6 +633,7 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
         s.v_prev[3 * i + std::size_t(k)] = v[k];
       }
     }
+    s.still = std::all_of(s.vbar.begin(), s.vbar.end(), [](double x) { return x == 0.0; });
     if (s.closed) {
       for (std::size_t i = 0; i < s.nodes; ++i)
         if (!(nd.z[i] >= -0.5 && nd.z[i] <= nz - 0.5)) {
@@ -513,44 +671,30 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
     }
   }
 
-  // 2. Solid cells of every body.
-  m.cur.clear();
+  // 2. Crossings of every moving body (one pass per triangle: the 9 line families and the z
+  //    crossings of the classification), its solid cells.
   for (std::size_t bi = 0; bi < m.bodies.size(); ++bi) {
     BodyState& s = m.bodies[bi];
-    if (s.unchanged) {
-      m.cur.insert(m.cur.end(), s.solid_cache.begin(), s.solid_cache.end());
-      continue;
-    }
-    const std::size_t b0 = m.cur.size();
-    classify_body(m, s, std::uint16_t(bi));
-    s.solid_cache.assign(m.cur.begin() + std::ptrdiff_t(b0), m.cur.end());
+    if (s.unchanged) continue;
+    const Columns cols = body_columns(s);
+    raster_body(m, s, std::max(1, step.threads), cols);
+    classify_body(m, s, std::uint16_t(bi), cols);
   }
 
   // 3. Transitions against the previous step's solid set.
   const std::span<std::uint8_t> flags = fluid.cell_flags();
-  if (m.epoch >= std::numeric_limits<std::uint32_t>::max() / 2 - 2) {
+  if (m.epoch >= std::numeric_limits<std::uint32_t>::max() / 2 - 8) {
     std::fill(m.stamp.begin(), m.stamp.end(), 0u);
     m.epoch = 0;
   }
+  update_static_set(m, 2 * (++m.epoch));
   ++m.epoch;
-  const std::uint32_t E_solid = 2 * m.epoch, E_unc = 2 * m.epoch + 1;
-  m.covered.clear();
-  m.uncovered.clear();
-  std::size_t nu = 0;
-  for (const SolidRec& r : m.cur) {
-    std::uint32_t& st = m.stamp[std::size_t(r.cell)];
-    if (st == E_solid) continue; // claimed twice (overlapping bodies or periodic images)
-    st = E_solid;
-    if (flags[std::size_t(r.cell)] == cell_fluid) m.covered.push_back(r);
-    m.cur[nu++] = r;
-  }
-  m.cur.resize(nu);
-  for (const SolidRec& r : m.prev) {
-    std::uint32_t& st = m.stamp[std::size_t(r.cell)];
-    if (st == E_solid) continue;
-    st = E_unc;
-    flags[std::size_t(r.cell)] = cell_fluid;
-    m.uncovered.push_back(r);
+  std::uint32_t E_solid = 2 * m.epoch, E_unc = 2 * m.epoch + 1;
+  if (!transitions(m, flags.data(), !m.first, E_solid, E_unc)) {
+    ++m.epoch; // a moving body claims a static body's cell: the pass over all records
+    E_solid = 2 * m.epoch;
+    E_unc = 2 * m.epoch + 1;
+    transitions(m, flags.data(), false, E_solid, E_unc);
   }
   auto tri_nodes = [&](const SolidRec& r, std::int32_t* id, double* lw) {
     const BodyState& s = m.bodies[r.body];
@@ -628,25 +772,41 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
     fluid.reinitialise(m.re_cell, m.re_rho, m.re_ux, m.re_uy, m.re_uz);
     stats_.uncovered += std::int64_t(m.uncovered.size());
   }
-  std::swap(m.prev, m.cur);
-  stats_.solid_cells = m.prev.size();
+  std::size_t nsolid = 0;
+  for (const BodyState& s : m.bodies)
+    nsolid += s.solid.size();
+  stats_.solid_cells = nsolid;
 
   // 4. Links.
   for (std::size_t l = 0; l < L.size(); ++l)
     m.linkbits[std::size_t(L.cell[l])] = 0;
-  L.clear();
+  // ux, uy, uz keep their length (overwritten below); px, py, pz restart at zero
+  L.cell.clear();
+  L.q.clear();
+  L.px.clear();
+  L.py.clear();
+  L.pz.clear();
   m.lbody.clear();
   m.ln.clear();
   m.lw.clear();
   m.cand.clear();
+  {
+    // Head-room: every raw crossing can be one link (verify_links may add a few more).
+    std::size_t bound = 0;
+    for (const BodyState& s : m.bodies)
+      for (const auto& v : s.fam)
+        bound += v.n;
+    bound += bound / 8;
+    L.cell.reserve(bound);
+    L.q.reserve(bound);
+    m.lbody.reserve(bound);
+    m.ln.reserve(3 * bound);
+    m.lw.reserve(3 * bound);
+  }
   const std::uint8_t* fl = flags.data();
   for (std::size_t bi = 0; bi < m.bodies.size(); ++bi) {
     BodyState& s = m.bodies[bi];
     s.links = 0;
-    if (!s.unchanged) {
-      s.hits.clear();
-      raw_hits(m, s, std::max(1, step.threads));
-    }
     find_links(m, s, std::uint16_t(bi), L, fl);
   }
   m.pierced = 0;
@@ -704,31 +864,46 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
   L.ux.resize(n);
   L.uy.resize(n);
   L.uz.resize(n);
-  L.px.resize(n); // filled by the fluid's boundary phase
+  L.px.resize(n); // zero, filled by the fluid's boundary phase
   L.py.resize(n);
   L.pz.resize(n);
 
   // 5. Wall velocities at the crossings.
   double umax2 = 0;
   std::size_t worst = 0;
-  for (std::size_t l = 0; l < n; ++l) {
-    const BodyState& s = m.bodies[m.lbody[l]];
-    const std::int32_t* id = &m.ln[3 * l];
-    const double* lw = &m.lw[3 * l];
-    double u[3] = {0, 0, 0};
-    for (int k = 0; k < 3; ++k) {
-      const double* v = &s.vbar[3 * std::size_t(id[k])];
-      u[0] += lw[k] * v[0];
-      u[1] += lw[k] * v[1];
-      u[2] += lw[k] * v[2];
+  for (std::size_t l = 0; l < n;) {
+    // runs of links of one body (the links are grouped by body, verify_links appends)
+    const std::uint16_t bi = m.lbody[l];
+    std::size_t e = l + 1;
+    while (e < n && m.lbody[e] == bi)
+      ++e;
+    const BodyState& s = m.bodies[bi];
+    if (s.still) { // every wall velocity is exactly +0: sum of lambda_k * (+-0)
+      std::fill(L.ux.begin() + std::ptrdiff_t(l), L.ux.begin() + std::ptrdiff_t(e), 0.0);
+      std::fill(L.uy.begin() + std::ptrdiff_t(l), L.uy.begin() + std::ptrdiff_t(e), 0.0);
+      std::fill(L.uz.begin() + std::ptrdiff_t(l), L.uz.begin() + std::ptrdiff_t(e), 0.0);
+      l = e;
+      continue;
     }
-    L.ux[l] = u[0];
-    L.uy[l] = u[1];
-    L.uz[l] = u[2];
-    const double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-    if (u2 > umax2) {
-      umax2 = u2;
-      worst = l;
+    const double* vbar = s.vbar.data();
+    for (; l < e; ++l) {
+      const std::int32_t* id = &m.ln[3 * l];
+      const double* lw = &m.lw[3 * l];
+      double u[3] = {0, 0, 0};
+      for (int k = 0; k < 3; ++k) {
+        const double* v = vbar + 3 * std::size_t(id[k]);
+        u[0] += lw[k] * v[0];
+        u[1] += lw[k] * v[1];
+        u[2] += lw[k] * v[2];
+      }
+      L.ux[l] = u[0];
+      L.uy[l] = u[1];
+      L.uz[l] = u[2];
+      const double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+      if (u2 > umax2) {
+        umax2 = u2;
+        worst = l;
+      }
     }
   }
   m.max_wall_speed = std::sqrt(umax2);
@@ -750,7 +925,7 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
   if (m.first) {
     // Explicit-coupling stability (see the header): per node the 3x3 tensor
     // A_i = sum_links lambda_i 6 w_q rho_ref c_q c_q^T, its largest eigenvalue alpha_i.
-    const double nfl = double(m.ncell) - double(m.prev.size());
+    const double nfl = double(m.ncell) - double(stats_.solid_cells);
     double mass0, p0x, p0y, p0z;
     fluid.totals(mass0, p0x, p0y, p0z);
     const double rho_ref = nfl > 0 ? mass0 / nfl : 1.0;
@@ -844,26 +1019,50 @@ void BounceBack::hydrodynamic_forces(const StepInfo& step, const BoundaryLinks& 
   for (BodyState& s : m.bodies)
     std::fill(s.f_cur.begin(), s.f_cur.end(), 0.0);
   const double dt = step.dt > 0 ? step.dt : 1.0;
-  double wall_mass = 0;
-  for (std::size_t l = 0; l < n; ++l) {
-    BodyState& s = m.bodies[m.lbody[l]];
-    // The rest state's share 2 w_q rho_ref c_q (the ambient pressure rho_ref c_s^2) is left
-    // out: it sums to zero over a closed surface, but spread per node it would squeeze a shell
-    // between its outer and inner surfaces with a stress of 1/3 in lattice units.
-    const int q = L.q[l];
+  // Per direction: the rest state's share 2 w_q rho_ref c_q (the ambient pressure rho_ref
+  // c_s^2) is left out: it sums to zero over a closed surface, but spread per node it would
+  // squeeze a shell between its outer and inner surfaces with a stress of 1/3 in lattice units.
+  double prc[19][3], w2[19];
+  for (int q = 0; q < 19; ++q) {
     const double pr = 2.0 * m.w[q] * stats_.rho_ref;
-    const double p[3] = {(L.px[l] - pr * m.c[q][0]) / dt, (L.py[l] - pr * m.c[q][1]) / dt,
-                         (L.pz[l] - pr * m.c[q][2]) / dt};
-    const std::int32_t* id = &m.ln[3 * l];
-    const double* lw = &m.lw[3 * l];
-    for (int k = 0; k < 3; ++k) {
-      double* f = &s.f_cur[3 * std::size_t(id[k])];
-      f[0] += lw[k] * p[0];
-      f[1] += lw[k] * p[1];
-      f[2] += lw[k] * p[2];
+    for (int k = 0; k < 3; ++k)
+      prc[q][k] = pr * m.c[q][k];
+    w2[q] = 2.0 * m.w[q];
+  }
+  double wall_mass = 0;
+  const double *px = L.px.data(), *py = L.py.data(), *pz = L.pz.data();
+  const double *ux = L.ux.data(), *uy = L.uy.data(), *uz = L.uz.data();
+  auto spread = [&](auto unit_dt, std::size_t l0, std::size_t l1, double* fc) {
+    for (std::size_t l = l0; l < l1; ++l) {
+      const int q = L.q[l];
+      double p[3] = {px[l] - prc[q][0], py[l] - prc[q][1], pz[l] - prc[q][2]};
+      if constexpr (!decltype(unit_dt)::value)
+        for (double& x : p)
+          x /= dt;
+      const std::int32_t* id = &m.ln[3 * l];
+      const double* lw = &m.lw[3 * l];
+      for (int k = 0; k < 3; ++k) {
+        double* f = fc + 3 * std::size_t(id[k]);
+        f[0] += lw[k] * p[0];
+        f[1] += lw[k] * p[1];
+        f[2] += lw[k] * p[2];
+      }
+      const double cu = m.c[q][0] * ux[l] + m.c[q][1] * uy[l] + m.c[q][2] * uz[l];
+      wall_mass -= w2[q] * cu / kCs2;
     }
-    const double cu = m.c[q][0] * L.ux[l] + m.c[q][1] * L.uy[l] + m.c[q][2] * L.uz[l];
-    wall_mass -= 2.0 * m.w[q] * cu / kCs2;
+  };
+  for (std::size_t l = 0; l < n;) {
+    // runs of links of one body (the links are grouped by body, verify_links appends)
+    const std::uint16_t bi = m.lbody[l];
+    std::size_t e = l + 1;
+    while (e < n && m.lbody[e] == bi)
+      ++e;
+    double* fc = m.bodies[bi].f_cur.data();
+    if (dt == 1.0) // x / 1 == x exactly
+      spread(std::true_type{}, l, e, fc);
+    else
+      spread(std::false_type{}, l, e, fc);
+    l = e;
   }
   stats_.mass_wall += wall_mass * stats_.rho_ref;
   const bool avg = p_.average_two_steps;
@@ -963,7 +1162,8 @@ void BounceBack::report(GroupReport& g, const Units&) const {
 std::size_t BounceBack::memory_bytes() const {
   const auto& m = *impl_;
   std::size_t b = (m.stamp.capacity() + m.linkbits.capacity()) * sizeof(std::uint32_t);
-  for (const auto* v : {&m.cur, &m.prev, &m.covered, &m.uncovered})
+  b += m.smark.capacity() + m.cand.capacity() * sizeof(detail::BounceBackState::Candidate);
+  for (const auto* v : {&m.covered, &m.uncovered})
     b += v->capacity() * sizeof(SolidRec);
   b += m.lbody.capacity() * 2 + m.ln.capacity() * 4 + m.lw.capacity() * 8;
   b += (m.re_rho.capacity() * 4 + m.re_cell.capacity()) * 8;
@@ -972,8 +1172,13 @@ std::size_t BounceBack::memory_bytes() const {
     b += (s.f_prev.capacity() + s.f_cur.capacity() + s.v_prev.capacity() + s.vbar.capacity() +
           s.imp.capacity()) *
          8;
-    b += (s.zc.capacity() + s.zs.capacity()) * sizeof(ZCross) + s.col_start.capacity() * 4;
-    b += s.hits.capacity() * sizeof(RawHit) + s.solid_cache.capacity() * sizeof(SolidRec);
+    b += s.zs.capacity() * sizeof(ZCross) + s.col_start.capacity() * 4;
+    for (const auto& v : s.zcs)
+      b += v.v.capacity() * sizeof(ZCross);
+    for (const auto& v : s.fam)
+      b += v.v.capacity() * sizeof(RawHit);
+    for (const auto* v : {&s.raw_solid, &s.solid, &s.work, &s.kstatic})
+      b += v->capacity() * sizeof(SolidRec);
     b += (s.cx.capacity() + s.cy.capacity() + s.cz.capacity()) * 8;
   }
   return b;

@@ -131,45 +131,56 @@ struct Hit {
 };
 
 namespace raster_impl {
+/// One edge in canonical order (lower node index first): its start (ua, va), its vector
+/// (du, dv) and nm = ni = -1 when the triangle runs the edge the other way (its edge function
+/// is negated).
 struct Edge {
   double ua, va, du, dv;
-  bool neg;
+  double nm;
+  int ni;
 };
-inline Edge make_edge(const double* u, const double* v, const std::int32_t* id, int i, int j) {
+// An exact zero of the edge function (the line passes through the edge) is resolved by the
+// symbolic perturbation of every lattice point by delta = (eps, eps^2, eps^3): the line moves by
+// (a.delta, b.delta) and E by du b.delta - dv a.delta, whose sign is that of the first non-zero
+// coefficient of eps, eps^2, eps^3 (never all zero for a proper edge). The sign depends on the
+// edge only (perturbed_sign, called only for the rare exact zeros).
+[[gnu::always_inline]] inline Edge make_edge(const double* u, const double* v,
+                                             const std::int32_t* id, int i, int j) {
   const bool neg = id[j] < id[i];
   const int A = neg ? j : i, B = neg ? i : j;
-  return {u[A], v[A], u[B] - u[A], v[B] - v[A], neg};
+  Edge e;
+  e.ua = u[A];
+  e.va = v[A];
+  e.du = u[B] - u[A];
+  e.dv = v[B] - v[A];
+  e.nm = neg ? -1.0 : 1.0;
+  e.ni = neg ? -1 : 1;
+  return e;
 }
-// Edge function value and its sign. An exact zero (the line passes through the edge) is
-// resolved by the symbolic perturbation of every lattice point by delta = (eps, eps^2, eps^3):
-// the line moves by (a.delta, b.delta) and E by du b.delta - dv a.delta, whose sign is that
-// of the first non-zero coefficient of eps, eps^2, eps^3 (never all zero for a proper edge).
 template <int A0, int A1, int A2, int B0, int B1, int B2>
-inline double edge_value(const Edge& e, double U, double V, int& sign) {
-  double E = e.du * (V - e.va) - e.dv * (U - e.ua);
-  int sg;
-  if (E > 0)
-    sg = 1;
-  else if (E < 0)
-    sg = -1;
-  else {
-    double p = e.du * B0 - e.dv * A0;
-    if (p == 0.0) p = e.du * B1 - e.dv * A1;
-    if (p == 0.0) p = e.du * B2 - e.dv * A2;
-    sg = p > 0 ? 1 : (p < 0 ? -1 : 0);
-  }
-  if (e.neg) {
-    E = -E;
-    sg = -sg;
-  }
-  sign = sg;
-  return E;
+[[gnu::noinline]] int perturbed_sign(const Edge& e) {
+  double p = e.du * B0 - e.dv * A0;
+  if (p == 0.0) p = e.du * B1 - e.dv * A1;
+  if (p == 0.0) p = e.du * B2 - e.dv * A2;
+  return p > 0 ? 1 : (p < 0 ? -1 : 0);
+}
+/// Edge function value (given du (V - va), the row's share) and its perturbed sign, both
+/// negated for a triangle that runs the edge against the canonical order.
+template <int A0, int A1, int A2, int B0, int B1, int B2>
+[[gnu::always_inline]] inline double edge_value(const Edge& e, double row, double U, int& sign) {
+  const double E = row - e.dv * (U - e.ua);
+  int sg = (E > 0) - (E < 0);
+  if (sg == 0) [[unlikely]]
+    sg = perturbed_sign<A0, A1, A2, B0, B1, B2>(e);
+  sign = sg * e.ni;
+  return E * e.nm; // exact negation when nm = -1
 }
 } // namespace raster_impl
 
-/// Calls hit(Hit) for every lattice line of family F that pierces triangle t.
+/// Calls hit(Hit) for every lattice line of family F that pierces triangle t, in the order
+/// V ascending, then U ascending.
 template <int F, class HitFn>
-inline void rasterise(const Tri& t, HitFn&& hit) {
+[[gnu::always_inline]] inline void rasterise(const Tri& t, HitFn&& hit) {
   constexpr Family f = kFamilies[F];
   double u[3], v[3], s[3];
   for (int i = 0; i < 3; ++i) {
@@ -185,31 +196,68 @@ inline void rasterise(const Tri& t, HitFn&& hit) {
   const int V0 = int(std::ceil(vmin)), V1 = int(std::floor(vmax));
   if (U0 > U1 || V0 > V1) return;
   using raster_impl::Edge;
+  using raster_impl::make_edge;
+#define CAPSIM_EV raster_impl::edge_value<f.a[0], f.a[1], f.a[2], f.b[0], f.b[1], f.b[2]>
   // Edge k is opposite vertex k: (1,2), (2,0), (0,1).
-  const Edge e0 = raster_impl::make_edge(u, v, t.id, 1, 2);
-  const Edge e1 = raster_impl::make_edge(u, v, t.id, 2, 0);
-  const Edge e2 = raster_impl::make_edge(u, v, t.id, 0, 1);
-  for (int V = V0; V <= V1; ++V)
+  const Edge e0 = make_edge(u, v, t.id, 1, 2);
+  const Edge e1 = make_edge(u, v, t.id, 2, 0);
+  const Edge e2 = make_edge(u, v, t.id, 0, 1);
+  const double ds1 = s[1] - s[0], ds2 = s[2] - s[0];
+  // Candidates are tested without branches into a small buffer (most triangles are small and
+  // whether a line hits is unpredictable), then the hits are reported in the same order.
+  struct Pre {
+    int U, V, g;
+    double E1, E2, sum;
+  };
+  constexpr int kBuf = 32;
+  Pre buf[kBuf];
+  const long ncand = long(U1 - U0 + 1) * long(V1 - V0 + 1);
+  auto report = [&](const Pre& p) {
+    const double l1 = p.E1 / p.sum, l2 = p.E2 / p.sum;
+    Hit h;
+    h.U = p.U;
+    h.V = p.V;
+    h.l1 = l1;
+    h.l2 = l2;
+    h.l0 = 1.0 - l1 - l2;
+    h.s = s[0] + l1 * ds1 + l2 * ds2;
+    h.side = p.g; // (a x b).d > 0 for every family: projected orientation = side along d
+    hit(h);
+  };
+  if (ncand <= kBuf) {
+    int n = 0;
+    for (int V = V0; V <= V1; ++V) {
+      const double r0 = e0.du * (double(V) - e0.va), r1 = e1.du * (double(V) - e1.va),
+                   r2 = e2.du * (double(V) - e2.va);
+      for (int U = U0; U <= U1; ++U) {
+        int g0, g1, g2;
+        const double E0 = CAPSIM_EV(e0, r0, U, g0);
+        const double E1 = CAPSIM_EV(e1, r1, U, g1);
+        const double E2 = CAPSIM_EV(e2, r2, U, g2);
+        const double sum = E0 + E1 + E2; // zero projected area: no line passes through
+        buf[n] = {U, V, g0, E1, E2, sum};
+        n += (g0 != 0) & (g0 == g1) & (g0 == g2) & (sum != 0.0);
+      }
+    }
+    for (int i = 0; i < n; ++i)
+      report(buf[i]);
+    return;
+  }
+  for (int V = V0; V <= V1; ++V) {
+    const double r0 = e0.du * (double(V) - e0.va), r1 = e1.du * (double(V) - e1.va),
+                 r2 = e2.du * (double(V) - e2.va);
     for (int U = U0; U <= U1; ++U) {
       int g0, g1, g2;
-      constexpr auto ev = raster_impl::edge_value<f.a[0], f.a[1], f.a[2], f.b[0], f.b[1], f.b[2]>;
-      const double E0 = ev(e0, U, V, g0);
-      const double E1 = ev(e1, U, V, g1);
-      const double E2 = ev(e2, U, V, g2);
+      const double E0 = CAPSIM_EV(e0, r0, U, g0);
+      const double E1 = CAPSIM_EV(e1, r1, U, g1);
+      const double E2 = CAPSIM_EV(e2, r2, U, g2);
       if (g0 == 0 || g0 != g1 || g0 != g2) continue;
       const double sum = E0 + E1 + E2;
-      if (sum == 0.0) continue; // zero projected area: no line passes through
-      const double l1 = E1 / sum, l2 = E2 / sum;
-      Hit h;
-      h.U = U;
-      h.V = V;
-      h.l1 = l1;
-      h.l2 = l2;
-      h.l0 = 1.0 - l1 - l2;
-      h.s = s[0] + l1 * (s[1] - s[0]) + l2 * (s[2] - s[0]);
-      h.side = g0; // (a x b).d > 0 for every family: projected orientation = side along d
-      hit(h);
+      if (sum == 0.0) continue;
+      report({U, V, g0, E1, E2, sum});
     }
+  }
+#undef CAPSIM_EV
 }
 
 } // namespace capsim::coupling::detail

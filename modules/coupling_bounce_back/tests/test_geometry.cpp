@@ -9,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -409,5 +410,49 @@ TEST_CASE("threaded rasterisation gives the same links in the same order as one 
       }
       p->advance(st);
     }
+  }
+}
+
+TEST_CASE("static-body shortcuts give the links and cells of a full recomputation") {
+  // A static plate (its solid cells and crossings reused, its cells skipped in the transition
+  // pass) and a shell that sinks into the plate's cells (the transition pass falls back to all
+  // records) and comes out again; every update is compared with a fresh coupling on a fresh
+  // fluid (a full recomputation).
+  for (int threads : {1, 2}) {
+    Setup a(28, 26, 24, BounceBackParams{.max_wall_mach = 1.5});
+    a.bodies.push_back(std::make_unique<Plate>("plate", 29, 27, 2.5));
+    auto sph = std::make_unique<RigidSphere>("shell", std::array<double, 3>{13.2, 12.9, 10.6}, 7.3,
+                                             3, 4.1);
+    RigidSphere* p = sph.get();
+    p->mode = RigidSphere::Mode::prescribed;
+    p->V = {0.1, -0.05, -0.3};
+    a.bodies.push_back(std::move(sph));
+    a.bind();
+    std::size_t overlapping = 0;
+    for (int k = 0; k < 16; ++k) {
+      if (k == 8) p->V = {0.1, -0.05, 0.3};
+      const StepInfo st{k, 1.0, threads};
+      a.cpl.update_geometry(st, a.links);
+      GeomFluid fresh_fluid(28, 26, 24);
+      BounceBack fresh(BounceBackParams{.max_wall_mach = 1.5});
+      fresh.bind(fresh_fluid, a.ptrs);
+      BoundaryLinks fl;
+      fresh.update_geometry(st, fl);
+      INFO("threads " << threads << " update " << k);
+      REQUIRE(fl.size() == a.links.size());
+      CHECK(fl.cell == a.links.cell);
+      CHECK(fl.q == a.links.q); // (wall velocities differ: the first update does not average)
+      CHECK(fresh.stats().solid_cells == a.cpl.stats().solid_cells);
+      const auto fa = a.fluid.fields().flags, fb = fresh_fluid.fields().flags;
+      CHECK(std::equal(fa.begin(), fa.end(), fb.begin()));
+      CHECK(a.cpl.body_links(0) == fresh.body_links(0));
+      // shell cells inside the plate: the shell's lowest node below the plate top
+      double zmin = 1e9;
+      for (double z : p->nodes().z)
+        zmin = std::min(zmin, z);
+      overlapping += zmin < 2.0;
+      p->advance(st);
+    }
+    CHECK(overlapping > 2);
   }
 }

@@ -48,9 +48,12 @@
 //   Links: the same rasterisation along the 9 lattice line families of D3Q19 (3 axes, 6 face
 //   diagonals); each crossing whose fluid-side end is a fluid cell and whose other end is a
 //   solid cell is one link. Duplicates (overlapping surfaces) are dropped.
-//   A body whose node positions are bitwise those of the last update reuses its solid cells and
-//   raw crossings (only the flag tests are redone); the 9 families of a body are rasterised on
-//   step.threads threads and merged in family order (same links for any thread count).
+//   One pass per triangle finds the crossings of all 9 families and the z crossings of the
+//   classification. A body whose node positions are bitwise those of the last update (static)
+//   reuses its solid cells and raw crossings (only the flag tests are redone) and its cells are
+//   skipped in the transition pass unless a moving body claims one (then all records are
+//   compared). With step.threads > 1 a body's triangles are split into contiguous chunks, one
+//   per thread, read back in chunk order (same links in the same order for any thread count).
 //
 // Parameters (schema keys)
 //   average_two_steps     bool  true   -       average forces and wall velocities over 2 steps
