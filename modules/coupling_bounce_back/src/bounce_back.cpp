@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <tuple>
@@ -1090,6 +1091,158 @@ void BounceBack::hydrodynamic_forces(const StepInfo& step, const BoundaryLinks& 
     s.force = tot;
     if (avg) std::swap(s.f_cur, s.f_prev);
   }
+}
+
+// ------------------------------------------------------------------------------------------
+// Checkpoint. Saved: what one step carries to the next -- per body the two-step buffers
+// (f_prev, v_prev), pending impulses, the solid records of the last update (the next update
+// compares against them), force, link count and stability estimate; the nodes and weights of
+// every link (the next force phase spreads with them); the ledger and counters. Not saved: the
+// static-body caches, stamps and link bits, which are rebuilt by the next update; the static
+// shortcuts give exactly the links and cells of a full recomputation (test_geometry), so the
+// continued run is bit-identical.
+namespace {
+void put_records(StateWriter& out, const std::vector<SolidRec>& v) {
+  std::vector<std::int64_t> cell(v.size());
+  std::vector<std::int32_t> tri(v.size());
+  std::vector<std::uint32_t> body(v.size()), l1(v.size()), l2(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    cell[i] = v[i].cell;
+    tri[i] = v[i].tri;
+    body[i] = v[i].body;
+    std::memcpy(&l1[i], &v[i].l1, 4);
+    std::memcpy(&l2[i], &v[i].l2, 4);
+  }
+  out.put("solid_cell", cell);
+  out.put("solid_tri", tri);
+  out.put("solid_body", body);
+  out.put("solid_l1_bits", l1);
+  out.put("solid_l2_bits", l2);
+}
+} // namespace
+
+void BounceBack::save_state(StateWriter& out) const {
+  const auto& m = *impl_;
+  out.put_value<std::uint64_t>("bodies", m.bodies.size());
+  for (const BodyState& s : m.bodies) {
+    out.put("f_prev", s.f_prev);
+    out.put("v_prev", s.v_prev);
+    out.put("imp", s.imp);
+    out.put_bool("imp_pending", s.imp_pending);
+    out.put("force", std::span<const double>(s.force));
+    out.put_value<std::uint64_t>("links", s.links);
+    const double st[7] = {s.stab.alpha_max, double(s.stab.node), s.stab.mass,      s.stab.ratio,
+                          s.stab.limit,     s.stab.min_mass,     s.stab.alpha_body};
+    out.put("stability", std::span<const double>(st));
+    put_records(out, s.solid);
+  }
+  out.put("link_body", std::vector<std::uint32_t>(m.lbody.begin(), m.lbody.end()));
+  out.put("link_nodes", m.ln);
+  out.put("link_weights", m.lw);
+  out.put_bool("first", m.first);
+  out.put_value("max_wall_speed", m.max_wall_speed);
+  const std::uint64_t counts[3] = {stats_.links, stats_.solid_cells, stats_.fallback_links};
+  out.put("counts", std::span<const std::uint64_t>(counts));
+  const std::int64_t moves[2] = {stats_.covered, stats_.uncovered};
+  out.put("moves", std::span<const std::int64_t>(moves));
+  const double ledger[6] = {stats_.mass_covered, stats_.mass_uncovered, stats_.mass_wall,
+                            stats_.mass_initial, stats_.rho_ref,        0.0};
+  out.put("ledger", std::span<const double>(ledger));
+}
+
+void BounceBack::load_state(StateReader& in) {
+  auto& m = *impl_;
+  CAPSIM_CHECK(m.fluid, "bounce_back: load_state before bind");
+  const auto nb = in.get_value<std::uint64_t>("bodies");
+  if (nb != m.bodies.size())
+    in.fail(fmt::format("bounce_back couples {} bodies in the checkpoint, {} in the scene", nb,
+                        m.bodies.size()));
+  for (std::size_t bi = 0; bi < m.bodies.size(); ++bi) {
+    BodyState& s = m.bodies[bi];
+    in.get("f_prev", s.f_prev);
+    in.get("v_prev", s.v_prev);
+    in.get("imp", s.imp);
+    s.imp_pending = in.get_bool("imp_pending");
+    in.get("force", std::span<double>(s.force));
+    s.links = std::size_t(in.get_value<std::uint64_t>("links"));
+    double st[7];
+    in.get("stability", std::span<double>(st));
+    s.stab = {st[0], std::int64_t(st[1]), st[2], st[3], st[4], st[5], st[6]};
+    std::vector<std::int64_t> cell;
+    std::vector<std::int32_t> tri;
+    std::vector<std::uint32_t> body, l1, l2;
+    in.get_resize("solid_cell", cell, std::size_t(m.ncell));
+    const std::size_t n = cell.size();
+    tri.resize(n);
+    body.resize(n);
+    l1.resize(n);
+    l2.resize(n);
+    in.get("solid_tri", tri);
+    in.get("solid_body", body);
+    in.get("solid_l1_bits", l1);
+    in.get("solid_l2_bits", l2);
+    const auto ntri = std::int32_t(s.tris.size() / 3);
+    s.solid.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (cell[i] < 0 || cell[i] >= m.ncell || tri[i] < 0 || tri[i] >= ntri || body[i] != bi)
+        in.fail(fmt::format("bounce_back: solid record {} of body {} (cell {}, triangle {}, body "
+                            "{}) out of range",
+                            i, bi, cell[i], tri[i], body[i]));
+      SolidRec& r = s.solid[i];
+      r.cell = cell[i];
+      r.tri = tri[i];
+      r.body = std::uint16_t(body[i]);
+      std::memcpy(&r.l1, &l1[i], 4);
+      std::memcpy(&r.l2, &l2[i], 4);
+    }
+    // Caches of the static-body shortcuts: rebuilt by the next update.
+    s.cache_valid = s.unchanged = s.was_static = s.solid_is_kstatic = false;
+    s.kstatic.clear();
+  }
+  std::vector<std::uint32_t> lbody;
+  const std::size_t max_links = std::size_t(m.ncell) * 19;
+  in.get_resize("link_body", lbody, max_links);
+  const std::size_t nl = lbody.size();
+  m.ln.resize(3 * nl);
+  m.lw.resize(3 * nl);
+  in.get("link_nodes", m.ln);
+  in.get("link_weights", m.lw);
+  m.lbody.resize(nl);
+  for (std::size_t l = 0; l < nl; ++l) {
+    if (lbody[l] >= m.bodies.size())
+      in.fail(fmt::format("bounce_back: link {} belongs to body {} of {}", l, lbody[l],
+                          m.bodies.size()));
+    m.lbody[l] = std::uint16_t(lbody[l]);
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t id = m.ln[3 * l + std::size_t(k)];
+      if (id < 0 || std::size_t(id) >= m.bodies[lbody[l]].nodes)
+        in.fail(fmt::format("bounce_back: link {} names node {} of a body with {} nodes", l, id,
+                            m.bodies[lbody[l]].nodes));
+    }
+  }
+  m.nlinks = nl;
+  m.first = in.get_bool("first");
+  m.max_wall_speed = in.get_value<double>("max_wall_speed");
+  std::uint64_t counts[3];
+  in.get("counts", std::span<std::uint64_t>(counts));
+  stats_.links = std::size_t(counts[0]);
+  stats_.solid_cells = std::size_t(counts[1]);
+  stats_.fallback_links = std::size_t(counts[2]);
+  std::int64_t moves[2];
+  in.get("moves", std::span<std::int64_t>(moves));
+  stats_.covered = moves[0];
+  stats_.uncovered = moves[1];
+  double ledger[6];
+  in.get("ledger", std::span<double>(ledger));
+  stats_.mass_covered = ledger[0];
+  stats_.mass_uncovered = ledger[1];
+  stats_.mass_wall = ledger[2];
+  stats_.mass_initial = ledger[3];
+  stats_.rho_ref = ledger[4];
+  std::fill(m.stamp.begin(), m.stamp.end(), 0u);
+  std::fill(m.smark.begin(), m.smark.end(), std::uint8_t(0));
+  std::fill(m.linkbits.begin(), m.linkbits.end(), 0u);
+  m.epoch = 0;
 }
 
 // ------------------------------------------------------------------------------------------

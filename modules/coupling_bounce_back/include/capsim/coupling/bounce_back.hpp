@@ -159,6 +159,8 @@ public:
   void report(GroupReport& report, const Units& units) const override;
   void observe(Observables& out) const override;
   std::size_t memory_bytes() const override;
+  void save_state(StateWriter& out) const override;
+  void load_state(StateReader& in) override;
 
   // --- extras (tests, tools) ------------------------------------------------------------
   const BounceBackParams& params() const { return p_; }
