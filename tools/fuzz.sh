@@ -25,9 +25,10 @@ cmake --build --preset fuzz
 b=build/fuzz
 rm -rf "$b/corpus" "$b/seed"
 mkdir -p "$b/corpus/scene" "$b/corpus/checkpoint" "$b/artifacts"
-cp tests/regression/bad_scenes/* tests/regression/blowup.yaml examples/capsim/scene.yaml \
-   examples/pull_off/*.yaml examples/user_adhesion/scene.yaml tests/fuzz/checkpoint_scene.yaml \
-   "$b/corpus/scene/"
+for f in tests/regression/bad_scenes/* tests/regression/*.yaml examples/*/*.yaml \
+         tests/fuzz/checkpoint_scene.yaml; do
+  cp "$f" "$b/corpus/scene/$(echo "$f" | tr / _)"
+done
 "$b/examples/capsim/capsim" run tests/fuzz/checkpoint_scene.yaml --out "$b/seed" --quiet >/dev/null
 cp "$b/seed/checkpoint.ckpt" "$b/corpus/checkpoint/seed.ckpt"
 

@@ -1,5 +1,5 @@
 // libFuzzer target: the checkpoint reader, behind the checksum. Each input is restored into a
-// freshly built small system (tests/fuzz/checkpoint_scene.yaml: fluid, capsule, substrate,
+// small system built once (tests/fuzz/checkpoint_scene.yaml: fluid, capsule, substrate,
 // coupling, adhesion) with the CRC check off, so that mutations reach the record parser and
 // every module's load_state. An input must either restore or throw capsim::Error.
 #include <capsim/capsim.hpp>
@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <unistd.h>
 
@@ -29,10 +30,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     s.output.timeseries_interval = 0;
     return s;
   }();
+  // One system for all inputs: every load_state overwrites all it reads, so a failed restore
+  // leaves nothing the next input depends on (and building per input would be 30x slower).
+  static std::unique_ptr<capsim::System> sys = capsim::build_system(scene, registry, capsim::Log{});
+  static capsim::Scheduler scheduler(*sys, scene.run);
+  static capsim::io::OutputWriter out(scene, dir);
   try {
-    auto sys = capsim::build_system(scene, registry, capsim::Log{});
-    capsim::Scheduler scheduler(*sys, scene.run);
-    capsim::io::OutputWriter out(scene, dir);
     const std::string_view bytes(reinterpret_cast<const char*>(data), size);
     out.restore_bytes(scheduler, bytes, "fuzz input", /*verify_checksum=*/false);
   } catch (const capsim::Error&) {

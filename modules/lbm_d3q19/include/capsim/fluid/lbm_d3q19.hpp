@@ -150,7 +150,7 @@ private:
 
   LbmD3Q19Params params_;
   int nx_, ny_, nz_;
-  int px_, py_, pz_;      // padded extents (one ghost layer each side)
+  int px_, py_;           // padded extents in x, y (one ghost layer each side)
   std::size_t block_ = 0; // doubles per q block (padded cells, rounded up)
   bool z_periodic_ = false;
   std::vector<double> f_[2]; // 19 q-major blocks each
