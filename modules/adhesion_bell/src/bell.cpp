@@ -1,14 +1,23 @@
 // Bell-model adhesion: see capsim/adhesion/bell.hpp for the model and its parameters.
 //
 // One step (compute_forces), per capsule node i, in fixed chunks of capsule nodes:
-//   1. mark i's bonds in a per-thread slot array indexed by substrate-local index;
-//   2. visit i's candidate pairs (cell list, r < r_cut): repulsion; if bonded, spring force
-//      and a rupture draw; if not, a formation draw; matched bonds are flagged;
-//   3. visit i's bonds that were not matched (stretched beyond r_cut): spring + rupture draw;
-//   4. add the summed force to node i; record the opposite forces on substrate nodes.
-// Then, serially and in chunk order: add the substrate forces, concatenate the next bond list,
-// reduce energies and counters. Every draw is a pure function of (pair, step), so decisions
-// never depend on the thread count; every sum runs in chunk order, so neither do the forces.
+//   1. candidate pairs (r < r_cut) from the cell list (cells of edge r_cut/2): r^2 of 8 slots
+//      at once and the in-range lanes compressed (AVX-512), or r^2 of a cell row in a SIMD
+//      loop and a branch-free compaction (portable); visit order = cell-slot order;
+//   2. mark i's bonds in a per-thread slot array indexed by substrate-local index;
+//   3. one SIMD loop over the pairs (padded to a multiple of 8): each pair's bond (slot
+//      gather), repulsion (one exp), spring for a bond, the force on i and the opposite forces
+//      on the substrate nodes, bond statistics, and each bond's remaining hazard after this
+//      step's k_r(r) dt (a second exp);
+//   4. next bond list of i: bonds whose remaining hazard is still > 0 (compressed, or
+//      branch-free); ruptures are the rare exception; bonds stretched beyond r_cut (not a
+//      candidate pair) take a scalar path;
+//   5. unbonded pairs only: formation draws (batched Philox), a bound rejects almost all of
+//      them before exp(); a new bond draws its threshold E = -log u (rupture stream).
+// Then, serially and in chunk order: add the substrate forces (at once, in the same order,
+// when one thread runs the chunks), concatenate the next bond list, reduce energies and
+// counters. Every draw is a pure function of (pair, step), so decisions never depend on the
+// thread count; every sum runs in chunk order, so neither do the forces.
 #include <capsim/adhesion/bell.hpp>
 
 #include <capsim/core/error.hpp>
@@ -21,6 +30,11 @@
 #include <cstring>
 #include <limits>
 #include <numeric>
+
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#define CAPSIM_BELL_AVX512 1
+#endif
 
 namespace capsim::adhesion {
 
@@ -35,8 +49,8 @@ std::uint64_t pair_entity(std::int32_t a_node, std::int32_t b_node) {
 // Batched CounterRng::uniform(step, pair_entity(a_node, b[q])) for n pairs of one capsule node:
 // Philox4x32-10 (Salmon et al., SC'11; Random123's r123::Philox4x32) written as a plain loop
 // over pairs so that the compiler runs it on SIMD lanes (32x32->64 multiplies: vpmuludq). Key
-// word 0 is common to both streams, key word 1 (the stream) is per pair. Bit-identical to
-// CounterRng::uniform (checked at construction).
+// word 0 comes from the seed, key word 1 is the stream. Bit-identical to CounterRng::uniform
+// (checked at construction).
 constexpr std::uint32_t kPhiloxM0 = 0xD2511F53u, kPhiloxM1 = 0xCD9E8D57u;
 constexpr std::uint32_t kPhiloxW0 = 0x9E3779B9u, kPhiloxW1 = 0xBB67AE85u;
 
@@ -44,15 +58,14 @@ std::uint32_t philox_key0(std::uint64_t seed) { // = CounterRng's key word 0
   return static_cast<std::uint32_t>(seed) ^ (static_cast<std::uint32_t>(seed >> 32) * 0x9E3779B9u);
 }
 
-void uniform_batch(std::uint32_t key0, const std::uint32_t* __restrict key1, std::uint64_t step,
-                   std::int32_t a_node, const std::int32_t* __restrict b, std::size_t n,
-                   double* __restrict u) {
+void uniform_batch(std::uint32_t key0, std::uint32_t key1, std::uint64_t step, std::int32_t a_node,
+                   const std::int32_t* __restrict b, std::size_t n, double* __restrict u) {
   const auto s0 = static_cast<std::uint32_t>(step), s1 = static_cast<std::uint32_t>(step >> 32);
   const auto a = static_cast<std::uint32_t>(a_node);
 #pragma omp simd
   for (std::size_t q = 0; q < n; ++q) {
     std::uint32_t c0 = s0, c1 = s1, c2 = static_cast<std::uint32_t>(b[q]), c3 = a;
-    std::uint32_t k0 = key0, k1 = key1[q];
+    std::uint32_t k0 = key0, k1 = key1;
     for (int round = 0; round < 10; ++round) {
       if (round > 0) {
         k0 += kPhiloxW0;
@@ -72,35 +85,131 @@ void uniform_batch(std::uint32_t key0, const std::uint32_t* __restrict key1, std
     u[q] = (static_cast<double>(m) + 0.5) * 0x1.0p-53;
   }
 }
-// exp(x) for the repulsion, x = -r/l_s in [-r_cut/l_s, 0]: Cody-Waite reduction
-// x = n ln2 + t, |t| <= ln2/2, degree-13 Taylor polynomial of e^t (truncation < 1e-17
-// relative), times 2^n built from the exponent bits. Plain arithmetic, so a loop over pairs
-// runs on SIMD lanes; within 2 ulp of std::exp for |x| < 700 (checked at construction).
+// exp(x) for the repulsion and the hazard: Cody-Waite reduction x = n ln2 + t, |t| <= ln2/2,
+// degree-13 Taylor polynomial of e^t (truncation < 1e-17 relative), mostly by Estrin's scheme
+// (dependency depth 6 instead of Horner's 13: the pair loop is latency-bound), times
+// 2^n built from the exponent bits. Plain arithmetic, so a loop over pairs runs on SIMD
+// lanes; within 2 ulp of std::exp for |x| < 700 (checked at construction).
 inline double exp_simd(double x) {
   constexpr double log2e = 1.4426950408889634074, ln2_hi = 6.93147180369123816490e-01,
                    ln2_lo = 1.90821492927058770002e-10, shifter = 0x1.8p52;
   x = std::max(x, -700.0);
   const double nd = (x * log2e + shifter) - shifter; // round to nearest
   const double t = (x - nd * ln2_hi) - nd * ln2_lo;
-  double p = 1.0 / 6227020800.0;
-  p = p * t + 1.0 / 479001600.0;
-  p = p * t + 1.0 / 39916800.0;
-  p = p * t + 1.0 / 3628800.0;
-  p = p * t + 1.0 / 362880.0;
-  p = p * t + 1.0 / 40320.0;
-  p = p * t + 1.0 / 5040.0;
-  p = p * t + 1.0 / 720.0;
-  p = p * t + 1.0 / 120.0;
-  p = p * t + 1.0 / 24.0;
-  p = p * t + 1.0 / 6.0;
-  p = p * t + 0.5;
-  p = p * t + 1.0;
-  p = p * t + 1.0;
+  // e^t = 1 + (t + t^2 Q(t)), Q = sum_{k>=2} t^(k-2)/k! by Estrin: the two final roundings
+  // keep the accuracy of Horner's scheme (max 2.2e-16 relative on [-40, 0]).
+  const double t2 = t * t, t4 = t2 * t2, t8 = t4 * t4;
+  const double p23 = 0.5 + t * (1.0 / 6.0), p45 = 1.0 / 24.0 + t * (1.0 / 120.0),
+               p67 = 1.0 / 720.0 + t * (1.0 / 5040.0), p89 = 1.0 / 40320.0 + t * (1.0 / 362880.0),
+               p1011 = 1.0 / 3628800.0 + t * (1.0 / 39916800.0),
+               p1213 = 1.0 / 479001600.0 + t * (1.0 / 6227020800.0);
+  const double qa = p23 + t2 * p45, qb = p67 + t2 * p89, qc = p1011 + t2 * p1213;
+  const double q = (qa + t4 * qb) + t8 * qc;
+  const double p = 1.0 + (t + t2 * q);
   const auto bits = static_cast<std::uint64_t>(static_cast<std::int64_t>(nd) + 1023) << 52;
   double scale;
   std::memcpy(&scale, &bits, sizeof scale);
   return p * scale;
 }
+
+// k dt = exp(log_k_dt) for the integrated hazard, SIMD-friendly: 0 for log_k_dt < -700 and for
+// NaN (a zero rate; exp would be < 1e-304, below any remaining hazard's resolution), capped at
+// e^700 (the bond breaks in this step whatever its threshold: E <= 37.5).
+inline double hazard_step_simd(double log_k_dt) {
+  const double v = exp_simd(std::min(log_k_dt, 700.0));
+  return log_k_dt >= -700.0 ? v : 0.0;
+}
+// The same with std::exp (scalar paths; inf for a huge stretch, 0 for NaN).
+inline double hazard_step(double log_k_dt) {
+  return std::isnan(log_k_dt) ? 0.0 : std::exp(log_k_dt);
+}
+
+// The rupture threshold E ~ Exp(1) of a bond formed at `step` (u in (0, 1): E in (0, 37.5]).
+// Bonds set from outside without hazard state use step 2^64 - 1, never a simulation step.
+constexpr std::uint64_t kInitialThresholdStep = ~std::uint64_t(0);
+double threshold(const CounterRng& rupture, std::uint64_t step, std::int32_t a_node,
+                 std::int32_t b_node) {
+  return -std::log(rupture.uniform(step, pair_entity(a_node, b_node)));
+}
+
+// Grows v to at least n elements (never shrinks; no allocation once large enough).
+template <class T>
+void grow_to(std::vector<T>& v, std::size_t n) {
+  if (v.size() < n) v.resize(std::max(n, 2 * v.size()));
+}
+
+// The pair arrays are padded to a multiple of kLanes (>= any SIMD width used here, 8 doubles on
+// AVX-512) with neutral entries, so the vectorised pair loop never runs a scalar remainder.
+constexpr std::size_t kLanes = 16;
+// Cell-list cells of edge >= r_cut / 2, a query scans 5 cells along each axis: ~1/3 fewer
+// distance tests than r_cut-sized cells on a flat substrate.
+constexpr int kCellSubdivisions = 2;
+// Slack at the end of the pair arrays: whole-vector stores of the scan may write past n.
+constexpr std::size_t kSlack = 16;
+
+// Appends the cell-list slots s in [s0, s1) with r^2 < rc2 to the pair arrays at n (B local
+// index jb, node id j, distance vector p - x_s, r^2), in slot order; returns the new count.
+// The arrays need room for n + (s1 - s0) + kSlack entries.
+struct RowScan {
+  const double *xs, *ys, *zs;
+  const std::int32_t *local, *node;
+  double px, py, pz, rc2;
+  std::int32_t *jb, *j;
+  double *dx, *dy, *dz, *r2;
+  std::int32_t* tmp_slot; // portable path only
+  double* tmp_r2;         // portable path only
+
+  std::size_t operator()(std::size_t s0, std::size_t s1, std::size_t n) const {
+#if CAPSIM_BELL_AVX512
+    // r^2 of 8 slots at once, then the in-range lanes compressed (in registers: a
+    // compress-store to memory is slow on some CPUs) and stored as whole vectors.
+    const __m512d vx = _mm512_set1_pd(px), vy = _mm512_set1_pd(py), vz = _mm512_set1_pd(pz),
+                  vrc2 = _mm512_set1_pd(rc2);
+    for (std::size_t s = s0; s < s1; s += 8) {
+      const std::size_t rem = s1 - s;
+      const auto m = static_cast<__mmask8>(rem >= 8 ? 0xFFu : (1u << rem) - 1u);
+      const __m512d ddx = _mm512_sub_pd(vx, _mm512_maskz_loadu_pd(m, xs + s));
+      const __m512d ddy = _mm512_sub_pd(vy, _mm512_maskz_loadu_pd(m, ys + s));
+      const __m512d ddz = _mm512_sub_pd(vz, _mm512_maskz_loadu_pd(m, zs + s));
+      const __m512d rr = _mm512_add_pd(
+          _mm512_add_pd(_mm512_mul_pd(ddx, ddx), _mm512_mul_pd(ddy, ddy)), _mm512_mul_pd(ddz, ddz));
+      const __mmask8 in = _mm512_mask_cmp_pd_mask(m, rr, vrc2, _CMP_LT_OQ);
+      _mm512_storeu_pd(dx + n, _mm512_maskz_compress_pd(in, ddx));
+      _mm512_storeu_pd(dy + n, _mm512_maskz_compress_pd(in, ddy));
+      _mm512_storeu_pd(dz + n, _mm512_maskz_compress_pd(in, ddz));
+      _mm512_storeu_pd(r2 + n, _mm512_maskz_compress_pd(in, rr));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(jb + n),
+                          _mm256_maskz_compress_epi32(in, _mm256_maskz_loadu_epi32(m, local + s)));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(j + n),
+                          _mm256_maskz_compress_epi32(in, _mm256_maskz_loadu_epi32(m, node + s)));
+      n += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(in)));
+    }
+    return n;
+#else
+    // Portable: r^2 of the row in a SIMD loop, a branch-free compaction, then the gathers.
+    const std::size_t len = s1 - s0, n0 = n;
+#pragma omp simd
+    for (std::size_t k = 0; k < len; ++k) {
+      const double ddx = px - xs[s0 + k], ddy = py - ys[s0 + k], ddz = pz - zs[s0 + k];
+      tmp_r2[k] = ddx * ddx + ddy * ddy + ddz * ddz;
+    }
+    for (std::size_t k = 0; k < len; ++k) {
+      tmp_slot[n] = static_cast<std::int32_t>(s0 + k);
+      r2[n] = tmp_r2[k];
+      n += tmp_r2[k] < rc2 ? 1 : 0;
+    }
+    for (std::size_t q = n0; q < n; ++q) {
+      const auto s = static_cast<std::size_t>(tmp_slot[q]);
+      jb[q] = local[s];
+      j[q] = node[s];
+      dx[q] = px - xs[s];
+      dy[q] = py - ys[s];
+      dz[q] = pz - zs[s];
+    }
+    return n;
+#endif
+  }
+};
 } // namespace
 
 // ---------------------------------------------------------------------------------------
@@ -171,9 +280,8 @@ void BellParams::validate(const std::string& key_path) const {
 // Construction and binding
 
 void BellAdhesion::Chunk::reset() {
-  b_force.clear();
-  next_b_local.clear();
-  next_b.clear();
+  nf = 0;
+  nb = 0;
   events.clear();
   energy = tension = length = mid_x = mid_y = 0;
   bonds = formed = broken = pairs = 0;
@@ -191,38 +299,59 @@ BellAdhesion::BellAdhesion(const BellParams& params, std::uint64_t seed,
   repulsion_.prepare();
   philox_key0_ = philox_key0(seed);
   // The batched draws must reproduce CounterRng bit for bit (guards against a change there).
-  const std::uint32_t keys[4] = {streams::bond_rupture, streams::bond_formation,
-                                 streams::bond_rupture, streams::bond_formation};
   const std::int32_t b[4] = {0, 1, 5000, 2147483647};
-  for (std::uint64_t st : {std::uint64_t(0), std::uint64_t(123456789), std::uint64_t(1) << 40}) {
-    double u[4];
-    uniform_batch(philox_key0_, keys, st, 77, b, 4, u);
-    for (int q = 0; q < 4; ++q) {
-      const CounterRng& rng = keys[q] == streams::bond_rupture ? rng_rupture_ : rng_formation_;
-      CAPSIM_CHECK(u[q] == rng.uniform(st, pair_entity(77, b[q])),
-                   "adhesion 'bell': batched Philox draws differ from CounterRng");
+  for (std::uint64_t st : {std::uint64_t(0), std::uint64_t(123456789), std::uint64_t(1) << 40})
+    for (std::uint32_t key : {streams::bond_rupture, streams::bond_formation}) {
+      double u[4];
+      uniform_batch(philox_key0_, key, st, 77, b, 4, u);
+      const CounterRng& rng = key == streams::bond_rupture ? rng_rupture_ : rng_formation_;
+      for (int q = 0; q < 4; ++q)
+        CAPSIM_CHECK(u[q] == rng.uniform(st, pair_entity(77, b[q])),
+                     "adhesion 'bell': batched Philox draws differ from CounterRng");
     }
-  }
-  for (double x = -40.0; x <= 0.0; x += 0.0123) {
+  for (double x = -40.0; x <= 40.0; x += 0.0123) { // repulsion and hazard arguments
     const double ref = std::exp(x);
     CAPSIM_CHECK(std::abs(exp_simd(x) - ref) <= 4.5e-16 * ref,
                  "adhesion 'bell': vectorised exp out of its error bound");
   }
 }
 
-void BellAdhesion::Scratch::resize_pairs(std::size_t n) {
-  for (auto* v : {&jb, &j})
-    v->resize(n);
-  key1.resize(n);
-  for (auto* v : {&dx, &dy, &dz, &r2, &u, &r, &e_rep, &g})
-    v->resize(n);
+void BellAdhesion::Scratch::reserve_pairs(std::size_t n) {
+  if (n <= capacity) return;
+  capacity = std::max(n, 2 * capacity);
+  const std::size_t m = capacity + kSlack;
+  for (auto* v : {&jb, &j, &bond, &cell_slot, &free_q, &free_j})
+    v->resize(m);
+  for (auto* v : {&dx, &dy, &dz, &r2, &h, &row_r2, &free_u})
+    v->resize(m);
 }
 
 std::size_t BellAdhesion::Scratch::memory_bytes() const {
-  return (slot.capacity() + jb.capacity() + j.capacity() + key1.capacity()) * sizeof(std::int32_t) +
-         (dx.capacity() + dy.capacity() + dz.capacity() + r2.capacity() + u.capacity() +
-          r.capacity() + e_rep.capacity() + g.capacity()) *
-             sizeof(double);
+  std::size_t m = 0;
+  for (const auto* v : {&slot, &jb, &j, &bond, &cell_slot, &free_q, &free_j})
+    m += v->capacity() * sizeof(std::int32_t);
+  for (const auto* v : {&dx, &dy, &dz, &r2, &h, &row_r2, &h_bond, &free_u})
+    m += v->capacity() * sizeof(double);
+  return m;
+}
+
+void BellAdhesion::Chunk::reserve_forces(std::size_t n) {
+  grow_to(f_node, n);
+  for (auto* v : {&f_x, &f_y, &f_z})
+    grow_to(*v, n);
+}
+
+void BellAdhesion::Chunk::reserve_bonds(std::size_t n) {
+  grow_to(next_b_local, n);
+  grow_to(next_b, n);
+  grow_to(next_h, n);
+}
+
+std::size_t BellAdhesion::Chunk::memory_bytes() const {
+  return sizeof(Chunk) +
+         (f_node.capacity() + next_b_local.capacity() + next_b.capacity()) * sizeof(std::int32_t) +
+         (f_x.capacity() + f_y.capacity() + f_z.capacity() + next_h.capacity()) * sizeof(double) +
+         events.capacity() * sizeof(RuptureEvent);
 }
 
 namespace {
@@ -256,6 +385,8 @@ void BellAdhesion::bind(ElasticBody& a, ElasticBody& b) {
   b_ids_.assign(ib.begin(), ib.end());
   for (auto* v : {&bond_a_, &bond_b_, &bond_b_local_, &next_a_, &next_b_, &next_b_local_})
     v->clear();
+  bond_h_.clear();
+  next_h_.clear();
   off_.assign(a_ids_.size() + 1, 0);
   next_count_.assign(a_ids_.size(), 0);
   chunks_.resize(chunk_count(a_ids_.size(), chunk_size));
@@ -275,7 +406,7 @@ void BellAdhesion::compute_forces(const StepInfo& step) {
   for (auto& s : scratch_)
     if (s.slot.size() != b_ids_.size()) s.slot.assign(b_ids_.size(), -1);
 
-  const std::int64_t bad = cells_.build(b_->nodes(), b_ids_, params_.r_cut());
+  const std::int64_t bad = cells_.build(b_->nodes(), b_ids_, params_.r_cut(), kCellSubdivisions);
   if (bad >= 0)
     throw NumericalInstability(step.step, "adhesion", "bell",
                                fmt::format("{} node {}", b_->name(), b_ids_[std::size_t(bad)]),
@@ -284,18 +415,20 @@ void BellAdhesion::compute_forces(const StepInfo& step) {
     throw NumericalInstability(step.step, "adhesion", "bell", "StepInfo::dt", step.dt,
                                "time step must be positive and finite");
 
-  // Per-step bounds on the probabilities, so that most pairs decide without exp(): inside
-  // r_cut, w_r <= w_r(r_cut) (k_r grows with r) and w_f <= w_f at the maximum of log k_f over
-  // r in [0, r_cut] (at r - l_eq = s/q, clamped). Inflated by 1e-12 against rounding: a
-  // draw u >= bound can never satisfy u < w(r), so the decision is exactly the same.
+  // Per-step bound on the formation probability, so that most unbonded pairs decide without
+  // exp(): w_f <= w_f at the maximum of log k_f over r in [0, r_cut] (at r - l_eq = s/q,
+  // clamped). Inflated by 1e-12 against rounding: a draw u >= bound can never satisfy
+  // u < w_f(r), so the decision is exactly the same.
   log_dt_ = std::log(step.dt);
   const double rc = params_.r_cut();
-  w_r_bound_ = std::min(1.0, step_probability(rates_.log_rupture(rc) + log_dt_) * (1 + 1e-12));
   const double d_star = std::clamp(rates_.s / rates_.q, -params_.l_eq, rc - params_.l_eq);
   w_f_bound_ = std::min(
       1.0, step_probability(rates_.log_formation(params_.l_eq + d_star) + log_dt_) * (1 + 1e-12));
   if (!(w_f_bound_ >= 0)) w_f_bound_ = 1.0; // never: kept so a bound can only widen
 
+  // One thread runs the chunks in order, so it may add the substrate forces at once, in the
+  // order the serial pass below would (the same sums, bit for bit); threads buffer them.
+  direct_b_forces_ = nt == 1;
   for_each_chunk(a_ids_.size(), chunk_size, nt, [&](std::size_t k, std::size_t b, std::size_t e) {
     process_chunk(chunks_[k], b, e, step, scratch_[std::size_t(omp_get_thread_num())]);
   });
@@ -313,8 +446,16 @@ void BellAdhesion::compute_forces(const StepInfo& step) {
   double energy = 0, tension = 0, length = 0, mx = 0, my = 0;
   std::int64_t bonds = 0, formed = 0, broken = 0, pairs = 0;
   std::size_t next_total = 0;
+  double* __restrict bfx = bn.fx.data();
+  double* __restrict bfy = bn.fy.data();
+  double* __restrict bfz = bn.fz.data();
   for (const Chunk& c : chunks_) {
-    c.b_force.scatter(bn);
+    for (std::size_t k = 0; k < c.nf; ++k) {
+      const auto j = static_cast<std::size_t>(c.f_node[k]);
+      bfx[j] += c.f_x[k];
+      bfy[j] += c.f_y[k];
+      bfz[j] += c.f_z[k];
+    }
     energy += c.energy;
     tension += c.tension;
     length += c.length;
@@ -324,7 +465,7 @@ void BellAdhesion::compute_forces(const StepInfo& step) {
     formed += c.formed;
     broken += c.broken;
     pairs += c.pairs;
-    next_total += c.next_b.size();
+    next_total += c.nb;
   }
   energy_ = energy;
   bonds_seen_ = bonds;
@@ -337,13 +478,15 @@ void BellAdhesion::compute_forces(const StepInfo& step) {
   next_a_.resize(next_total);
   next_b_.resize(next_total);
   next_b_local_.resize(next_total);
+  next_h_.resize(next_total);
   pending_events_.clear();
   std::size_t pos = 0;
   for (std::size_t k = 0; k < chunks_.size(); ++k) {
     const Chunk& c = chunks_[k];
-    std::copy(c.next_b.begin(), c.next_b.end(), next_b_.begin() + std::ptrdiff_t(pos));
-    std::copy(c.next_b_local.begin(), c.next_b_local.end(),
-              next_b_local_.begin() + std::ptrdiff_t(pos));
+    const auto nb = std::ptrdiff_t(c.nb), at = std::ptrdiff_t(pos);
+    std::copy(c.next_b.begin(), c.next_b.begin() + nb, next_b_.begin() + at);
+    std::copy(c.next_b_local.begin(), c.next_b_local.begin() + nb, next_b_local_.begin() + at);
+    std::copy(c.next_h.begin(), c.next_h.begin() + nb, next_h_.begin() + at);
     const std::size_t b = k * chunk_size, e = std::min(a_ids_.size(), b + chunk_size);
     for (std::size_t ia = b; ia < e; ++ia)
       for (std::int32_t m = 0; m < next_count_[ia]; ++m)
@@ -364,13 +507,16 @@ void BellAdhesion::compute_forces(const StepInfo& step) {
 void BellAdhesion::process_chunk(Chunk& c, std::size_t begin, std::size_t end, const StepInfo& step,
                                  Scratch& scratch) {
   c.reset();
-  // Chunk sums kept in registers (same order of additions as accumulating into c directly).
+  // Chunk sums kept in registers (a fixed order of additions for a given chunk).
   double energy = 0, tension = 0, length = 0, mid_x = 0, mid_y = 0;
   std::int64_t bonds = 0;
   NodeSet& an = a_->nodes();
-  const NodeSet& bn = b_->nodes();
-  std::int32_t* slot = scratch.slot.data();
-  const double kappa = params_.kappa, l_eq = params_.l_eq;
+  NodeSet& bn = b_->nodes();
+  std::int32_t* const slot = scratch.slot.data();
+  const double kappa = params_.kappa, l_eq = params_.l_eq, rc = params_.r_cut();
+  const double u_s = repulsion_.u_s, l_s = repulsion_.l_s, us_ls = repulsion_.u_s / repulsion_.l_s,
+               shift = repulsion_.cached_shift, neg_inv_ls = -1.0 / repulsion_.l_s;
+  const double sens = rates_.s, log_kr_dt0 = rates_.log_k_off + log_dt_; // log k_r dt at l_eq
   const auto st = static_cast<std::uint64_t>(step.step);
 
   for (std::size_t ia = begin; ia < end; ++ia) {
@@ -383,143 +529,253 @@ void BellAdhesion::process_chunk(Chunk& c, std::size_t begin, std::size_t end, c
       continue;
     }
     const auto k0 = static_cast<std::size_t>(off_[ia]), k1 = static_cast<std::size_t>(off_[ia + 1]);
-    for (std::size_t k = k0; k < k1; ++k)
-      slot[bond_b_local_[k]] = static_cast<std::int32_t>(k);
+    const std::size_t nbond = k1 - k0;
 
-    double fx = 0, fy = 0, fz = 0;
-    std::int32_t kept = 0;
-    auto keep = [&](std::int32_t jb, std::int32_t j) __attribute__((always_inline)) {
-      c.next_b_local.push_back(jb);
-      c.next_b.push_back(j);
-      ++kept;
-    };
-    // A bond of length r along d = x_i - x_j: energy, statistics, rupture draw. Returns the
-    // spring's -dU/dr (positive pushes the nodes apart).
-    auto bond = [&](std::int32_t jb, std::int32_t j, double r, double dx, double dy, bool in_range,
-                    double u) __attribute__((always_inline)) {
-      const double ext = r - l_eq;
-      energy += 0.5 * kappa * ext * ext;
-      tension += kappa * ext;
-      length += r;
-      const double mx = px - 0.5 * dx, my = py - 0.5 * dy;
-      mid_x += mx;
-      mid_y += my;
-      ++bonds;
-      // Inside r_cut the bound decides most draws; beyond it w_r is evaluated every time.
-      const bool breaks =
-          (!in_range || u < w_r_bound_) && u < step_probability(rates_.log_rupture(r) + log_dt_);
-      if (breaks) {
-        ++c.broken;
-        c.events.push_back({step.step, mx, my, 0.0, r, i, j});
-      } else {
-        keep(jb, j);
-      }
-      return -kappa * ext;
-    };
-
-    // Candidate pairs in visit order, then every pair's draw in one SIMD batch (rupture
-    // stream for a bond, formation stream otherwise: the same numbers as drawing one by one),
-    // then the decisions and forces in visit order.
+    // 1. Candidate pairs (r < r_cut) in visit order.
     std::size_t n = 0;
-    cells_.for_each_within(px, py, pz,
-                           [&](std::int32_t jb, double dx, double dy, double dz, double r2) {
-                             if (n == scratch.jb.size())
-                               scratch.resize_pairs(std::max<std::size_t>(64, 2 * n));
-                             scratch.jb[n] = jb;
-                             scratch.dx[n] = dx;
-                             scratch.dy[n] = dy;
-                             scratch.dz[n] = dz;
-                             scratch.r2[n] = r2;
-                             ++n;
-                           });
+    cells_.for_each_row(px, py, pz, [&](std::size_t s0, std::size_t s1) {
+      if (n + (s1 - s0) + kLanes > scratch.capacity) scratch.reserve_pairs(n + (s1 - s0) + kLanes);
+      const RowScan scan{cells_.xs(),
+                         cells_.ys(),
+                         cells_.zs(),
+                         cells_.local(),
+                         cells_.node(),
+                         px,
+                         py,
+                         pz,
+                         rc * rc,
+                         scratch.jb.data(),
+                         scratch.j.data(),
+                         scratch.dx.data(),
+                         scratch.dy.data(),
+                         scratch.dz.data(),
+                         scratch.r2.data(),
+                         scratch.cell_slot.data(),
+                         scratch.row_r2.data()};
+      n = scan(s0, s1, n);
+    });
     c.pairs += std::int64_t(n);
-    for (std::size_t q = 0; q < n; ++q) {
-      const std::int32_t jb = scratch.jb[q];
-      scratch.j[q] = b_ids_[std::size_t(jb)];
-      scratch.key1[q] = slot[jb] >= 0 ? streams::bond_rupture : streams::bond_formation;
+    const std::size_t n_pad = (n + kLanes - 1) / kLanes * kLanes;
+    std::int32_t* __restrict jbv = scratch.jb.data();
+    std::int32_t* __restrict jv = scratch.j.data();
+    std::int32_t* __restrict bondv = scratch.bond.data();
+    double* __restrict dxv = scratch.dx.data();
+    double* __restrict dyv = scratch.dy.data();
+    double* __restrict dzv = scratch.dz.data();
+    double* __restrict r2v = scratch.r2.data();
+    double* __restrict hv = scratch.h.data();
+    for (std::size_t q = n; q < n_pad; ++q) { // neutral padding: no force, no bond, no energy
+      jbv[q] = 0;
+      jv[q] = 0;
+      dxv[q] = dyv[q] = dzv[q] = r2v[q] = 0.0;
     }
-    uniform_batch(philox_key0_, scratch.key1.data(), st, i, scratch.j.data(), n, scratch.u.data());
+
+    // 2. Bonds of i -> slot[b local] = bond index within i (reset below).
+    for (std::size_t k = k0; k < k1; ++k)
+      slot[bond_b_local_[k]] = static_cast<std::int32_t>(k - k0);
+
+    // 3. Forces, statistics and hazards: one SIMD loop over the pairs (blocks of kLanes).
+    if (c.nf + n_pad + nbond > c.f_node.size()) c.reserve_forces(c.nf + n_pad + nbond);
+    double fx = 0, fy = 0, fz = 0;
+    std::size_t matched = 0;
     {
-      // Distance, repulsion (one exp: ExpRepulsion::eval_inside) and the pair's total
-      // -dU/dr / r (repulsion, plus the spring for a bond): SIMD over the pairs.
-      const double u_s = repulsion_.u_s, l_s = repulsion_.l_s,
-                   us_ls = repulsion_.u_s / repulsion_.l_s, shift = repulsion_.cached_shift;
-      const double* __restrict r2v = scratch.r2.data();
-      const std::uint32_t* __restrict key = scratch.key1.data();
-      double* __restrict rv = scratch.r.data();
-      double* __restrict ev = scratch.e_rep.data();
-      double* __restrict gv = scratch.g.data();
-#pragma omp simd
-      for (std::size_t q = 0; q < n; ++q) {
-        const double r = std::sqrt(r2v[q]);
-        const double e = exp_simd(-r / l_s);
-        double f = us_ls * e;
-        if (key[q] == streams::bond_rupture) f += -kappa * (r - l_eq);
-        rv[q] = r;
-        ev[q] = u_s * e - shift;
-        gv[q] = r2v[q] > 0 ? f / r : 0.0;
-      }
-    }
-    const std::size_t at = c.b_force.grow(n);
-    std::size_t pushed = at;
-    for (std::size_t q = 0; q < n; ++q) {
-      const std::int32_t jb = scratch.jb[q], j = scratch.j[q];
-      const double r = scratch.r[q], u = scratch.u[q];
-      energy += scratch.e_rep[q];
-      if (slot[jb] >= 0) {
-        slot[jb] = -2; // matched: this bond is handled here
-        bond(jb, j, r, scratch.dx[q], scratch.dy[q], true, u);
-      } else if (w_f_bound_ > 0) { // (k_on = 0: no draw needed)
-        if (u < w_f_bound_ && u < step_probability(rates_.log_formation(r) + log_dt_)) {
-          ++c.formed;
-          keep(jb, j);
-        }
-      }
-      if (scratch.r2[q] > 0) { // coincident nodes: no direction, no force
-        const double g = scratch.g[q], gx = g * scratch.dx[q], gy = g * scratch.dy[q],
-                     gz = g * scratch.dz[q];
+      std::int32_t* __restrict fn = c.f_node.data() + c.nf;
+      double* __restrict ox = c.f_x.data() + c.nf;
+      double* __restrict oy = c.f_y.data() + c.nf;
+      double* __restrict oz = c.f_z.data() + c.nf;
+      // i's remaining hazards, plus a 0 at [nbond] for the unbonded lanes (unmasked gathers).
+      if (nbond + 1 > scratch.h_bond.size()) scratch.h_bond.resize(2 * (nbond + 1));
+      double* __restrict hold = scratch.h_bond.data();
+      std::copy(bond_h_.begin() + std::ptrdiff_t(k0), bond_h_.begin() + std::ptrdiff_t(k1), hold);
+      hold[nbond] = 0.0;
+      const auto none = static_cast<std::int32_t>(nbond);
+      double e_sum = 0, t_sum = 0, l_sum = 0, mx_sum = 0, my_sum = 0;
+      std::int64_t nb_sum = 0;
+      // n_pad is a multiple of any vector length up to kLanes: no scalar remainder runs.
+#pragma omp simd reduction(+ : fx, fy, fz, e_sum, t_sum, l_sum, mx_sum, my_sum, nb_sum)
+      for (std::size_t q = 0; q < n_pad; ++q) {
+        const bool valid = q < n;
+        const std::int32_t s_bk = slot[jbv[q]]; // (padding: jb = 0, a valid index)
+        const std::int32_t bk = valid ? s_bk : -1;
+        const bool bonded = bk >= 0;
+        bondv[q] = bk;
+        const double r2 = r2v[q];
+        const double r = std::sqrt(r2);
+        // -r / l_s without a division: product with 1/l_s plus one residual correction (an FMA
+        // gives the exact residual), the correctly rounded quotient but in rare ties.
+        const double x0 = r * neg_inv_ls;
+        const double e = exp_simd(std::fma(std::fma(x0, l_s, r), neg_inv_ls, x0));
+        const double ext = r - l_eq;
+        const double f = us_ls * e - (bonded ? kappa * ext : 0.0);
+        const double g = r2 > 0 ? f / r : 0.0; // coincident nodes: no direction, no force
+        const double gx = g * dxv[q], gy = g * dyv[q], gz = g * dzv[q];
         fx += gx;
         fy += gy;
         fz += gz;
-        c.b_force.node[pushed] = j;
-        c.b_force.fx[pushed] = -gx;
-        c.b_force.fy[pushed] = -gy;
-        c.b_force.fz[pushed] = -gz;
-        ++pushed;
+        fn[q] = jv[q];
+        ox[q] = -gx;
+        oy[q] = -gy;
+        oz[q] = -gz;
+        e_sum += (valid ? u_s * e - shift : 0.0) + (bonded ? 0.5 * kappa * ext * ext : 0.0);
+        t_sum += bonded ? kappa * ext : 0.0;
+        l_sum += bonded ? r : 0.0;
+        mx_sum += bonded ? px - 0.5 * dxv[q] : 0.0;
+        my_sum += bonded ? py - 0.5 * dyv[q] : 0.0;
+        nb_sum += bonded ? 1 : 0;
+        // The bond's remaining hazard after this step (E - H, minus k_r(r) dt).
+        const double h_old = hold[bonded ? bk : none];
+        const double dh = hazard_step_simd(log_kr_dt0 + sens * ext);
+        hv[q] = h_old - (bonded ? dh : 0.0);
+      }
+      matched = static_cast<std::size_t>(nb_sum);
+      c.nf += n;
+      energy += e_sum;
+      tension += t_sum;
+      length += l_sum;
+      mid_x += mx_sum;
+      mid_y += my_sum;
+      bonds += std::int64_t(matched);
+    }
+
+    // 4. Next bond list of i: matched bonds that survive (visit order), then the bonds
+    // stretched beyond r_cut (old order), then new bonds. Branch-free except for events.
+    if (c.nb + nbond + n + kSlack > c.next_b.size()) c.reserve_bonds(c.nb + nbond + n + kSlack);
+    const std::size_t nb_begin = c.nb;
+    std::size_t nb = c.nb, nfree = 0;
+    std::int32_t* __restrict nbl = c.next_b_local.data();
+    std::int32_t* __restrict nbj = c.next_b.data();
+    double* __restrict nbh = c.next_h.data();
+    std::int32_t* __restrict fq = scratch.free_q.data();
+    auto rupture = [&](std::size_t q) {
+      ++c.broken;
+      c.events.push_back(
+          {step.step, px - 0.5 * dxv[q], py - 0.5 * dyv[q], 0.0, std::sqrt(r2v[q]), i, jv[q]});
+    };
+#if CAPSIM_BELL_AVX512
+    // 8 pairs at once (n_pad is a multiple of 8; padding lanes are unbonded and not valid):
+    // surviving bonds and unbonded pairs compressed in registers, stored as whole vectors.
+    const __m256i zero = _mm256_setzero_si256(), lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    for (std::size_t q0 = 0; q0 < n_pad; q0 += 8) {
+      const __m256i bk = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bondv + q0));
+      const __m512d hq = _mm512_loadu_pd(hv + q0);
+      const std::size_t rem = n - std::min(n, q0);
+      const auto valid = static_cast<__mmask8>(rem >= 8 ? 0xFFu : (1u << rem) - 1u);
+      const __mmask8 bonded = _mm256_cmpge_epi32_mask(bk, zero);
+      const __mmask8 alive = _mm512_cmp_pd_mask(hq, _mm512_setzero_pd(), _CMP_GT_OQ);
+      const auto keep = static_cast<__mmask8>(bonded & alive);
+      const auto unbonded = static_cast<__mmask8>(valid & ~bonded);
+      _mm256_storeu_si256(
+          reinterpret_cast<__m256i*>(nbl + nb),
+          _mm256_maskz_compress_epi32(
+              keep, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(jbv + q0))));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(nbj + nb),
+                          _mm256_maskz_compress_epi32(
+                              keep, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(jv + q0))));
+      _mm512_storeu_pd(nbh + nb, _mm512_maskz_compress_pd(keep, hq));
+      nb += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(keep)));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(fq + nfree),
+                          _mm256_maskz_compress_epi32(
+                              unbonded, _mm256_add_epi32(lane, _mm256_set1_epi32(int(q0)))));
+      nfree += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(unbonded)));
+      if (const auto broke = static_cast<unsigned>(bonded & ~alive)) [[unlikely]] {
+        for (unsigned l = 0; l < 8; ++l)
+          if (broke & (1u << l)) rupture(q0 + l);
       }
     }
-    c.b_force.truncate(pushed);
+#else
+    for (std::size_t q = 0; q < n; ++q) {
+      const bool bonded = bondv[q] >= 0, alive = hv[q] > 0;
+      nbl[nb] = jbv[q];
+      nbj[nb] = jv[q];
+      nbh[nb] = hv[q];
+      nb += bonded && alive ? 1 : 0;
+      fq[nfree] = static_cast<std::int32_t>(q);
+      nfree += bonded ? 0 : 1;
+      if (bonded && !alive) [[unlikely]]
+        rupture(q);
+    }
+#endif
+    if (matched < nbond) [[unlikely]] {
+      for (std::size_t q = 0; q < n; ++q)
+        if (bondv[q] >= 0) slot[jbv[q]] = -2; // matched
+      for (std::size_t k = k0; k < k1; ++k) {
+        const std::int32_t jb = bond_b_local_[k], j = bond_b_[k];
+        if (slot[jb] == -2) continue;
+        // Stretched beyond r_cut (not a candidate pair): spring only.
+        const double dx = px - bn.x[std::size_t(j)], dy = py - bn.y[std::size_t(j)],
+                     dz = pz - bn.z[std::size_t(j)];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (!std::isfinite(r2)) {
+          c.bad_a = i;
+          c.bad_b = j;
+          c.bad_value = r2;
+          continue;
+        }
+        const double r = std::sqrt(r2), ext = r - l_eq;
+        energy += 0.5 * kappa * ext * ext;
+        tension += kappa * ext;
+        length += r;
+        const double mx = px - 0.5 * dx, my = py - 0.5 * dy;
+        mid_x += mx;
+        mid_y += my;
+        ++bonds;
+        const double g = -kappa * ext / r; // r >= r_cut > 0
+        fx += g * dx;
+        fy += g * dy;
+        fz += g * dz;
+        c.f_node[c.nf] = j;
+        c.f_x[c.nf] = -g * dx;
+        c.f_y[c.nf] = -g * dy;
+        c.f_z[c.nf] = -g * dz;
+        ++c.nf;
+        const double h = bond_h_[k] - hazard_step(log_kr_dt0 + sens * ext);
+        if (h > 0) {
+          nbl[nb] = jb;
+          nbj[nb] = j;
+          nbh[nb] = h;
+          ++nb;
+        } else {
+          ++c.broken;
+          c.events.push_back({step.step, mx, my, 0.0, r, i, j});
+        }
+      }
+    }
+    for (std::size_t k = k0; k < k1; ++k)
+      slot[bond_b_local_[k]] = -1;
 
-    // Bonds stretched beyond r_cut (not visited above).
-    for (std::size_t k = k0; k < k1; ++k) {
-      const std::int32_t jb = bond_b_local_[k];
-      if (slot[jb] == -2) {
-        slot[jb] = -1;
-        continue;
+    // 5. Formation: draws for the unbonded pairs only; the bound decides almost all of them.
+    if (w_f_bound_ > 0 && nfree > 0) { // (k_on = 0: no draw needed)
+      for (std::size_t m = 0; m < nfree; ++m)
+        scratch.free_j[m] = jv[fq[m]];
+      uniform_batch(philox_key0_, streams::bond_formation, st, i, scratch.free_j.data(), nfree,
+                    scratch.free_u.data());
+      for (std::size_t m = 0; m < nfree; ++m) {
+        const double u = scratch.free_u[m];
+        if (!(u < w_f_bound_)) continue;
+        const auto q = static_cast<std::size_t>(fq[m]);
+        if (u < step_probability(rates_.log_formation(std::sqrt(r2v[q])) + log_dt_)) {
+          ++c.formed;
+          nbl[nb] = jbv[q];
+          nbj[nb] = jv[q];
+          nbh[nb] = threshold(rng_rupture_, st, i, jv[q]);
+          ++nb;
+        }
       }
-      slot[jb] = -1;
-      const std::int32_t j = bond_b_[k];
-      const double dx = px - bn.x[std::size_t(j)], dy = py - bn.y[std::size_t(j)],
-                   dz = pz - bn.z[std::size_t(j)];
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      if (!std::isfinite(r2)) {
-        c.bad_a = i;
-        c.bad_b = j;
-        c.bad_value = r2;
-        continue;
+    }
+    c.nb = nb;
+    if (direct_b_forces_) { // (see compute_forces)
+      for (std::size_t k = 0; k < c.nf; ++k) {
+        const auto j = static_cast<std::size_t>(c.f_node[k]);
+        bn.fx[j] += c.f_x[k];
+        bn.fy[j] += c.f_y[k];
+        bn.fz[j] += c.f_z[k];
       }
-      const double r = std::sqrt(r2);
-      const double f = bond(jb, j, r, dx, dy, false, rng_rupture_.uniform(st, pair_entity(i, j)));
-      const double g = f / r; // r >= r_cut > 0
-      fx += g * dx;
-      fy += g * dy;
-      fz += g * dz;
-      c.b_force.push(j, -g * dx, -g * dy, -g * dz);
+      c.nf = 0;
     }
     an.fx[std::size_t(i)] += fx;
     an.fy[std::size_t(i)] += fy;
     an.fz[std::size_t(i)] += fz;
-    next_count_[ia] = kept;
+    next_count_[ia] = static_cast<std::int32_t>(nb - nb_begin);
   }
   c.energy = energy;
   c.tension = tension;
@@ -534,6 +790,7 @@ void BellAdhesion::apply_topology(const StepInfo&) {
   bond_a_.swap(next_a_);
   bond_b_.swap(next_b_);
   bond_b_local_.swap(next_b_local_);
+  bond_h_.swap(next_h_);
   off_[0] = 0;
   for (std::size_t ia = 0; ia < a_ids_.size(); ++ia)
     off_[ia + 1] = off_[ia] + next_count_[ia];
@@ -569,7 +826,7 @@ void BellAdhesion::evaluate_energy_only() {
   const NodeSet& bn = b_->nodes();
   double e = 0, tension = 0, length = 0;
   std::int64_t pairs = 0;
-  if (cells_.build(bn, b_ids_, params_.r_cut()) >= 0)
+  if (cells_.build(bn, b_ids_, params_.r_cut(), kCellSubdivisions) >= 0)
     throw Error(fmt::format("adhesion 'bell': non-finite position in body '{}'", b_->name()));
   for (std::int32_t i : a_ids_)
     cells_.for_each_within(an.x[std::size_t(i)], an.y[std::size_t(i)], an.z[std::size_t(i)],
@@ -592,12 +849,22 @@ void BellAdhesion::evaluate_energy_only() {
 }
 
 void BellAdhesion::set_bonds(std::span<const std::int32_t> a_nodes,
-                             std::span<const std::int32_t> b_nodes) {
+                             std::span<const std::int32_t> b_nodes,
+                             std::span<const double> hazard_left) {
   CAPSIM_CHECK(a_ && b_, "adhesion 'bell': set_bonds() before bind()");
   if (a_nodes.size() != b_nodes.size())
     throw Error(fmt::format("adhesion 'bell': set_bonds() got {} capsule and {} substrate ids",
                             a_nodes.size(), b_nodes.size()));
   const std::size_t n = a_nodes.size();
+  const bool given_h = !hazard_left.empty();
+  if (given_h && hazard_left.size() != n)
+    throw Error(fmt::format("adhesion 'bell': set_bonds() got {} bonds but {} hazards", n,
+                            hazard_left.size()));
+  for (std::size_t k = 0; given_h && k < n; ++k)
+    if (!(hazard_left[k] > 0) || !std::isfinite(hazard_left[k]))
+      throw Error(fmt::format("adhesion 'bell': set_bonds() bond {} has remaining hazard {} "
+                              "(must be positive and finite)",
+                              k, hazard_left[k]));
   std::vector<std::uint64_t> keys(n);
   std::vector<std::int32_t> count(a_ids_.size() + 1, 0);
   for (std::size_t k = 0; k < n; ++k) {
@@ -622,12 +889,15 @@ void BellAdhesion::set_bonds(std::span<const std::int32_t> a_nodes,
   bond_a_.assign(n, 0);
   bond_b_.assign(n, 0);
   bond_b_local_.assign(n, 0);
+  bond_h_.assign(n, 0.0);
   for (std::size_t k = 0; k < n; ++k) {
     const auto ia = std::size_t(a_local_of_[std::size_t(a_nodes[k])]);
     const auto p = std::size_t(count[ia]++);
     bond_a_[p] = a_nodes[k];
     bond_b_[p] = b_nodes[k];
     bond_b_local_[p] = b_local_of_[std::size_t(b_nodes[k])];
+    bond_h_[p] = given_h ? hazard_left[k]
+                         : threshold(rng_rupture_, kInitialThresholdStep, a_nodes[k], b_nodes[k]);
   }
   rebuild_offsets();
   pending_ = false;
@@ -637,7 +907,7 @@ void BellAdhesion::set_bonds(std::span<const std::int32_t> a_nodes,
 void BellAdhesion::form_all_bonds() {
   CAPSIM_CHECK(a_ && b_, "adhesion 'bell': form_all_bonds() before bind()");
   const NodeSet& an = a_->nodes();
-  if (cells_.build(b_->nodes(), b_ids_, params_.r_cut()) >= 0)
+  if (cells_.build(b_->nodes(), b_ids_, params_.r_cut(), kCellSubdivisions) >= 0)
     throw Error("adhesion 'bell': form_all_bonds(): non-finite substrate position");
   std::vector<std::int32_t> a, b;
   for (std::int32_t i : a_ids_)
@@ -715,10 +985,9 @@ std::size_t BellAdhesion::memory_bytes() const {
   for (const auto* v : {&a_ids_, &b_ids_, &a_local_of_, &b_local_of_, &bond_a_, &bond_b_,
                         &bond_b_local_, &off_, &next_a_, &next_b_, &next_b_local_, &next_count_})
     m += v->capacity() * sizeof(std::int32_t);
+  m += (bond_h_.capacity() + next_h_.capacity()) * sizeof(double);
   for (const Chunk& c : chunks_)
-    m += sizeof(Chunk) + c.b_force.memory_bytes() +
-         (c.next_b.capacity() + c.next_b_local.capacity()) * sizeof(std::int32_t) +
-         c.events.capacity() * sizeof(RuptureEvent);
+    m += c.memory_bytes();
   for (const Scratch& s : scratch_)
     m += s.memory_bytes();
   m += (events_.capacity() + pending_events_.capacity()) * sizeof(RuptureEvent);

@@ -32,8 +32,9 @@ void register_adhesion_bell(Registry& registry) {
       "  rupture:    k_r = k_off exp[r0kappa/kT (r - l_eq)]\n"
       "  formation:  k_f = k_on exp[r0kappa/kT (r - l_eq) - kappa/kT (r - l_eq)^2/2] "
       "(detailed balance)\n"
-      "  per step:   w = 1 - exp(-k dt), bonds reshuffled every step; random numbers keyed by "
-      "(seed, stream, step, capsule node, substrate node)\n"
+      "  per step:   w = 1 - exp(-k dt), bonds reshuffled every step; rupture sampled by the "
+      "integrated hazard (threshold E ~ Exp(1) per bond, break when sum k_r dt >= E: the same "
+      "law); random numbers keyed by (seed, stream, step, capsule node, substrate node)\n"
       "kappa_over_kT is not given by the paper; the default 2.1/dx^2 is kappa dx^2/(k_B 298 K) "
       "in the paper's units. References: Bell, Science 200, 618 (1978); Hammer & Apte, "
       "Biophys. J. 63, 35 (1992). Page: docs/modules/adhesion_bell.md";

@@ -5,7 +5,9 @@
 // validation guide sec. 4 (paper eqs. 4-6).
 //  - A bond at fixed r survives each step with probability 1 - w_r, w_r = 1 - exp(-k_r dt):
 //    its lifetime L (steps until it breaks, the breaking step included) is geometric,
-//    P(L = n) = (1 - w)^(n-1) w, mean 1/w, variance (1 - w)/w^2.
+//    P(L = n) = (1 - w)^(n-1) w, mean 1/w, variance (1 - w)/w^2. The model samples rupture
+//    by the integrated hazard (threshold E ~ Exp(1), break when sum k_r dt >= E): the same
+//    law, P(L > n) = exp(-n k_r dt) = (1 - w)^n, which these tests check as before.
 //  - With rupture and formation, each pair is a two-state Markov chain; its stationary bound
 //    fraction is pi = w_f/(w_f + w_r) (-> k_f/(k_f + k_r) = detailed balance, eq. 5, when
 //    k dt << 1). The variance of the time- and pair-averaged occupancy over N pairs and T
@@ -101,6 +103,37 @@ TEST_CASE("lifetime of a bond at fixed extension is geometric with mean 1/w") {
     INFO("S(" << checkpoints[c] << ") = " << got << " vs " << sp);
     CHECK(std::abs(got - sp) < 5 * std::sqrt(sp * (1 - sp) / double(n)));
   }
+}
+
+TEST_CASE("survival under a changing extension is the product of the per-step survivals") {
+  // The integrated hazard must use each step's own k_r(r): bonds whose length alternates
+  // between 2.0 and 3.5 every step survive n steps with probability prod (1 - w_r(r_t)).
+  BellParams p{};
+  p.k_on = 0;
+  p.k_off = 0.004; // w_r(2.0) = 0.0040, w_r(3.5) = 0.0153
+  const std::size_t n = 4096;
+  Pairs s(p, 4242, n, {2.0});
+  s.bell.form_all_bonds();
+  REQUIRE(s.bell.bond_count() == n);
+  const double rs[2] = {2.0, 3.5};
+  const int checkpoints[3] = {20, 61, 150};
+  double log_survival = 0;
+  int c = 0;
+  for (std::int64_t t = 0; t < 150; ++t) {
+    const double r = rs[t % 2];
+    for (std::size_t k = 0; k < n; ++k)
+      s.a.set_position(k, s.b.nodes().x[k], s.b.nodes().y[k], r);
+    s.step(t);
+    log_survival += std::log1p(-s.bell.rates().w_rupture(r, 1.0));
+    if (t + 1 == checkpoints[c]) {
+      const double sp = std::exp(log_survival);
+      const double got = double(s.bell.bond_count()) / double(n);
+      INFO("S(" << checkpoints[c] << ") = " << got << " vs " << sp);
+      CHECK(std::abs(got - sp) < 5 * std::sqrt(sp * (1 - sp) / double(n)));
+      ++c;
+    }
+  }
+  REQUIRE(c == 3);
 }
 
 TEST_CASE("bound fraction at fixed extension matches the stationary state (several r)") {
@@ -405,7 +438,8 @@ TEST_CASE("a restart from saved bonds and node state continues bit for bit") {
       ref.ruptures.clear();
     }
   }
-  // Run to step 100, "checkpoint" (node state + bond list), restore into fresh objects.
+  // Run to step 100, "checkpoint" (node state + bond list + remaining hazards), restore into
+  // fresh objects.
   Patch first(p);
   for (std::int64_t t = 0; t < 100; ++t)
     first.step(t, 1);
@@ -416,7 +450,9 @@ TEST_CASE("a restart from saved bonds and node state continues bit for bit") {
                                      first.bell.bond_nodes_a().end());
   const std::vector<std::int32_t> bb(first.bell.bond_nodes_b().begin(),
                                      first.bell.bond_nodes_b().end());
-  second.bell.set_bonds(ba, bb);
+  const std::vector<double> bh(first.bell.bond_hazard_left().begin(),
+                               first.bell.bond_hazard_left().end());
+  second.bell.set_bonds(ba, bb, bh);
   History cont;
   for (std::int64_t t = 100; t < 200; ++t) {
     second.step(t, 2);

@@ -131,30 +131,31 @@ TEST_CASE("cell list finds exactly the pairs within the cut-off") {
                        -9 + 18 * hash01(1002 + 3 * k)});
   queries.push_back({1e12, -1e12, 0});
   queries.push_back({5, 5, 1e300});
-  for (double rc : {0.7, 2.0, 4.0, 50.0}) {
-    CellList cells;
-    const auto ids = b.adhesive_nodes();
-    REQUIRE(cells.build(b.nodes(), ids, rc) == -1);
-    for (const auto& q : queries) {
-      std::set<int> found, expected;
-      cells.for_each_within(q[0], q[1], q[2],
-                            [&](std::int32_t j, double dx, double dy, double dz, double r2) {
-                              const auto i = std::size_t(ids[std::size_t(j)]);
-                              CHECK(dx == q[0] - b.nodes().x[i]);
-                              CHECK(dy == q[1] - b.nodes().y[i]);
-                              CHECK(dz == q[2] - b.nodes().z[i]);
-                              CHECK(r2 == dx * dx + dy * dy + dz * dz);
-                              CHECK(found.insert(j).second); // each node once
-                            });
-      for (std::size_t j = 0; j < ids.size(); ++j) {
-        const auto i = std::size_t(ids[j]);
-        const double dx = q[0] - b.nodes().x[i], dy = q[1] - b.nodes().y[i],
-                     dz = q[2] - b.nodes().z[i];
-        if (dx * dx + dy * dy + dz * dz < rc * rc) expected.insert(int(j));
+  for (int sub : {1, 2, 3})
+    for (double rc : {0.7, 2.0, 4.0, 50.0}) {
+      CellList cells;
+      const auto ids = b.adhesive_nodes();
+      REQUIRE(cells.build(b.nodes(), ids, rc, sub) == -1);
+      for (const auto& q : queries) {
+        std::set<int> found, expected;
+        cells.for_each_within(q[0], q[1], q[2],
+                              [&](std::int32_t j, double dx, double dy, double dz, double r2) {
+                                const auto i = std::size_t(ids[std::size_t(j)]);
+                                CHECK(dx == q[0] - b.nodes().x[i]);
+                                CHECK(dy == q[1] - b.nodes().y[i]);
+                                CHECK(dz == q[2] - b.nodes().z[i]);
+                                CHECK(r2 == dx * dx + dy * dy + dz * dz);
+                                CHECK(found.insert(j).second); // each node once
+                              });
+        for (std::size_t j = 0; j < ids.size(); ++j) {
+          const auto i = std::size_t(ids[j]);
+          const double dx = q[0] - b.nodes().x[i], dy = q[1] - b.nodes().y[i],
+                       dz = q[2] - b.nodes().z[i];
+          if (dx * dx + dy * dy + dz * dz < rc * rc) expected.insert(int(j));
+        }
+        CHECK(found == expected);
       }
-      CHECK(found == expected);
     }
-  }
   // A non-finite coordinate is reported, not binned.
   b.set_position(7, std::numeric_limits<double>::quiet_NaN(), 0, 0);
   CellList cells;
@@ -297,6 +298,23 @@ TEST_CASE("set_bonds validates and round-trips") {
   CHECK_THROWS_AS(bell.set_bonds(dup_a, dup_b), Error);
   const std::vector<std::int32_t> bad_a = {9}, bad_b = {0};
   CHECK_THROWS_AS(bell.set_bonds(bad_a, bad_b), Error);
+  // Remaining hazards (the rupture state): fresh thresholds E = -log u in (0, 37.5] without
+  // them; restored exactly, in the grouped order, with them; rejected unless positive.
+  bell.set_bonds(ia, ib);
+  REQUIRE(bell.bond_hazard_left().size() == 4);
+  for (double h : bell.bond_hazard_left()) {
+    CHECK(h > 0);
+    CHECK(h <= 37.5);
+  }
+  const std::vector<double> ih = {0.5, 1.5, 2.5, 3.5};
+  bell.set_bonds(ia, ib, ih);
+  const std::vector<double> gh(bell.bond_hazard_left().begin(), bell.bond_hazard_left().end());
+  CHECK(gh == std::vector<double>{1.5, 3.5, 0.5, 2.5}); // follows its bond
+  const std::vector<double> short_h = {1.0}, zero_h = {1.0, 0.0, 1.0, 1.0},
+                            nan_h = {1.0, 1.0, std::nan(""), 1.0};
+  CHECK_THROWS_AS(bell.set_bonds(ia, ib, short_h), Error);
+  CHECK_THROWS_AS(bell.set_bonds(ia, ib, zero_h), Error);
+  CHECK_THROWS_AS(bell.set_bonds(ia, ib, nan_h), Error);
 }
 
 TEST_CASE("parameters: paper defaults, ranges, errors name the key") {

@@ -14,14 +14,21 @@
 //   * Per-step probabilities, eq. 6: w = 1 - exp(-k dt), evaluated as -expm1(-exp(log k dt))
 //     from log k (exact for k dt ~ 1e-300, exactly 1 for k dt > e^40, never NaN or inf).
 //   Each step (bonds are reshuffled every step, as in the paper): an existing bond ruptures
-//   with w_r(r); an unbonded candidate pair (r < r_cut) forms a bond with w_f(r). Formation
+//   with w_r(r); an unbonded candidate pair (r < r_cut) forms a bond with w_f(r). Rupture is
+//   sampled by the integrated hazard (the same law, no draw per bond and step): a bond gets a
+//   threshold E ~ Exp(1) when it forms and breaks in the first step in which the integrated
+//   rate H = sum k_r(r) dt reaches E, so it survives n steps with probability
+//   exp(-sum k_r dt) = prod (1 - w_r). Its state is the remaining hazard E - H. Formation
 //   happens only within r_cut; an existing bond stretched beyond r_cut is NOT cut: it keeps
 //   its spring force until it ruptures (k_r grows exponentially with the stretch). A bond
 //   formed in a step exerts force from the next step on. Decisions are made in
 //   compute_forces() and committed in apply_topology().
-//   Randomness: CounterRng(seed, streams::bond_rupture / streams::bond_formation), drawn at
-//   (step, entity = capsule_node << 32 | substrate_node): a pure function of the pair and the
-//   step, so the bond history is identical for any thread count and after a restart.
+//   Randomness: CounterRng(seed, streams::bond_formation) at (step, entity = capsule_node << 32
+//   | substrate_node) for the formation decision; CounterRng(seed, streams::bond_rupture) at
+//   (formation step, entity) for the threshold E = -log u (at step 2^64 - 1 for bonds given
+//   by set_bonds()/form_all_bonds() without hazard state): pure functions of the pair and the
+//   step, so the bond history is identical for any thread count and after a restart (with
+//   the remaining hazards, bond_hazard_left()).
 //
 // Parameters (lattice units: dx = dt = node mass = 1; energy unit m dx^2/dt^2)
 //   kappa             [m/dt^2]   3.0e-7   bond spring constant (paper Table 1)
@@ -162,10 +169,17 @@ public:
   std::size_t bond_count() const { return bond_a_.size(); }
   std::span<const std::int32_t> bond_nodes_a() const { return bond_a_; } ///< capsule node ids
   std::span<const std::int32_t> bond_nodes_b() const { return bond_b_; } ///< substrate ids
-  /// Replaces the bond list (a checkpoint restart; order within one capsule node is kept, so
-  /// a list saved from bond_nodes_a/b() restores the run bit for bit). Throws Error for a pair
-  /// that is not (adhesive node of A, adhesive node of B) or appears twice.
-  void set_bonds(std::span<const std::int32_t> a_nodes, std::span<const std::int32_t> b_nodes);
+  /// Remaining integrated hazard E - H (> 0) of each bond, same order as bond_nodes_a/b(): the
+  /// bond breaks in the first step whose k_r(r) dt uses it up.
+  std::span<const double> bond_hazard_left() const { return bond_h_; }
+  /// Replaces the bond list (order within one capsule node is kept). With `hazard_left` (one
+  /// value > 0 per bond, from bond_hazard_left()) it is a checkpoint restart: lists saved from
+  /// bond_nodes_a/b() and bond_hazard_left() restore the run bit for bit. Without it, it is an
+  /// initial condition: every bond gets a fresh threshold (memoryless: the same law). Throws
+  /// Error for a pair that is not (adhesive node of A, adhesive node of B) or appears twice, or
+  /// for a hazard that is not a positive number.
+  void set_bonds(std::span<const std::int32_t> a_nodes, std::span<const std::int32_t> b_nodes,
+                 std::span<const double> hazard_left = {});
   /// Bonds every candidate pair within r_cut now (an initial condition: e.g. the benchmark,
   /// or starting a contact from the fully bound state). Applied immediately.
   void form_all_bonds();
@@ -192,22 +206,37 @@ public:
 
 private:
   struct Chunk {
-    ForceBuffer b_force;
-    std::vector<std::int32_t> next_b_local, next_b; // surviving + new bonds, grouped by a
-    std::vector<RuptureEvent> events;               // absolute midpoints (x, y) in dx, dy
+    // Forces on B's nodes, [0, nf): added in chunk order (arrays only grow).
+    std::vector<std::int32_t> f_node;
+    std::vector<double> f_x, f_y, f_z;
+    std::size_t nf = 0;
+    // Surviving + new bonds, grouped by A local index, [0, nb).
+    std::vector<std::int32_t> next_b_local, next_b;
+    std::vector<double> next_h;
+    std::size_t nb = 0;
+    std::vector<RuptureEvent> events; // absolute midpoints (x, y) in dx, dy
     double energy = 0, tension = 0, length = 0, mid_x = 0, mid_y = 0;
     std::int64_t bonds = 0, formed = 0, broken = 0, pairs = 0;
     std::int64_t bad_a = -1, bad_b = -1;
     double bad_value = 0;
     void reset();
+    void reserve_forces(std::size_t n);
+    void reserve_bonds(std::size_t n);
+    std::size_t memory_bytes() const;
   };
   struct Scratch {
-    std::vector<std::int32_t> slot; // per B local index: bond index of the current A node
-    // Candidate pairs of the current A node, in visit order (batched draws, see bell.cpp).
-    std::vector<std::int32_t> jb, j;
-    std::vector<std::uint32_t> key1;
-    std::vector<double> dx, dy, dz, r2, u, r, e_rep, g;
-    void resize_pairs(std::size_t n);
+    std::vector<std::int32_t> slot; // per B local index: bond of the current A node, or -1
+    // Candidate pairs of the current A node, in visit order (see bell.cpp): B local index,
+    // B node, bond index within the A node (-1: none), distance vector, r^2, the bond's
+    // remaining hazard after this step; cell_slot and row_r2 for the portable scan.
+    std::vector<std::int32_t> jb, j, bond, cell_slot;
+    std::vector<double> dx, dy, dz, r2, h, row_r2;
+    std::vector<double> h_bond; // remaining hazards of the current A node's bonds, then a 0
+    // Unbonded pairs of the current A node (formation draws).
+    std::vector<std::int32_t> free_q, free_j;
+    std::vector<double> free_u;
+    std::size_t capacity = 0; // of the per-pair arrays
+    void reserve_pairs(std::size_t n);
     std::size_t memory_bytes() const;
   };
 
@@ -228,16 +257,20 @@ private:
   std::vector<std::int32_t> a_ids_, b_ids_;           // adhesive node lists (local -> node)
   std::vector<std::int32_t> a_local_of_, b_local_of_; // node -> local (-1: not adhesive)
 
-  // Current bonds, grouped by A local index: [off_[ia], off_[ia+1]).
+  // Current bonds, grouped by A local index: [off_[ia], off_[ia+1]); bond_h_: remaining
+  // integrated hazard E - H of each bond (persistent state, with bond_a_ and bond_b_).
   std::vector<std::int32_t> bond_a_, bond_b_, bond_b_local_, off_;
+  std::vector<double> bond_h_;
   // Decided in compute_forces, committed by apply_topology.
   std::vector<std::int32_t> next_a_, next_b_, next_b_local_, next_count_;
+  std::vector<double> next_h_;
   std::vector<RuptureEvent> pending_events_;
   bool pending_ = false;
   std::int64_t pending_formed_ = 0, pending_broken_ = 0;
 
   CellList cells_;
-  double log_dt_ = 0, w_r_bound_ = 1, w_f_bound_ = 1; // per-step constants (compute_forces)
+  double log_dt_ = 0, w_f_bound_ = 1; // per-step constants (compute_forces)
+  bool direct_b_forces_ = false;      // this step runs on one thread (compute_forces)
   std::vector<Chunk> chunks_;
   std::vector<Scratch> scratch_;
 

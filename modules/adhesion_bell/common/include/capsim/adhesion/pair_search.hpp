@@ -4,8 +4,9 @@
 //  - CellList: a uniform-grid binning of one body's adhesive nodes (body B, the substrate),
 //    rebuilt every step in O(n) by a counting sort, with the binned coordinates copied into
 //    cell order for cache locality. for_each_within() visits every binned node closer than
-//    the cut-off to a query point (body A's node) by scanning at most 3x3x3 cells. Cells have
-//    an edge >= the cut-off, so the scan is exact; the test compares it with all pairs.
+//    the cut-off to a query point (body A's node) by scanning at most (2m+1)^3 cells. Cells
+//    have an edge >= cut-off/m (m = `subdivisions`, 1 by default), so the scan is exact; the
+//    test compares it with all pairs. Finer cells (m = 2) test fewer nodes per query.
 //  - for_each_chunk(): a deterministic parallel loop. [0, n) is cut into chunks of a FIXED
 //    size (independent of the thread count); each chunk writes only its own buffers; the
 //    caller then concatenates / reduces the buffers in chunk order. Every floating-point sum
@@ -37,38 +38,84 @@
 
 namespace capsim::adhesion {
 
+namespace detail {
+/// Bounding box of the nodes x[id[j]] in one SIMD loop; false if some coordinate sum is not
+/// finite (x - x == 0 exactly when x is finite); lo/hi are then meaningless.
+inline bool bounding_box(const double* nx, const double* ny, const double* nz,
+                         const std::int32_t* id, std::size_t n, double lo[3], double hi[3]) {
+  double lx = std::numeric_limits<double>::max(), ly = lx, lz = lx;
+  double hx = std::numeric_limits<double>::lowest(), hy = hx, hz = hx;
+  int finite = 1;
+#pragma omp simd reduction(min : lx, ly, lz, finite) reduction(max : hx, hy, hz)
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto i = static_cast<std::size_t>(id[j]);
+    const double x = nx[i], y = ny[i], z = nz[i], sum = x + y + z;
+    finite = std::min(finite, (sum - sum == 0.0) ? 1 : 0);
+    lx = std::min(lx, x);
+    ly = std::min(ly, y);
+    lz = std::min(lz, z);
+    hx = std::max(hx, x);
+    hy = std::max(hy, y);
+    hz = std::max(hz, z);
+  }
+  lo[0] = lx, lo[1] = ly, lo[2] = lz;
+  hi[0] = hx, hi[1] = hy, hi[2] = hz;
+  return finite != 0;
+}
+/// Flat cell index (x fastest) of every node in one SIMD loop: per axis
+/// clamp(int((x - origin) * inv), 0, dim - 1). Cell ids are int32.
+inline void cell_ids(const double* nx, const double* ny, const double* nz, const std::int32_t* id,
+                     std::size_t n, const double origin[3], const double inv[3], const int dim[3],
+                     std::int32_t* cell) {
+  const double o0 = origin[0], o1 = origin[1], o2 = origin[2];
+  const double i0 = inv[0], i1 = inv[1], i2 = inv[2];
+  const int m0 = dim[0] - 1, m1 = dim[1] - 1, m2 = dim[2] - 1, d0 = dim[0], d1 = dim[1];
+#pragma omp simd
+  for (std::size_t j = 0; j < n; ++j) {
+    const auto i = static_cast<std::size_t>(id[j]);
+    const int cx = std::clamp(static_cast<int>((nx[i] - o0) * i0), 0, m0);
+    const int cy = std::clamp(static_cast<int>((ny[i] - o1) * i1), 0, m1);
+    const int cz = std::clamp(static_cast<int>((nz[i] - o2) * i2), 0, m2);
+    cell[j] = (cz * d1 + cy) * d0 + cx;
+  }
+}
+} // namespace detail
+
 /// Uniform-grid cell list over a subset (`ids`) of a NodeSet's nodes.
 class CellList {
 public:
-  /// Bins nodes.{x,y,z}[ids[j]] (j: local index). Cells have an edge >= `cutoff` along every
-  /// axis with more than one cell. Returns -1, or the local index of the first node with a
-  /// non-finite coordinate (nothing is binned then).
-  std::int64_t build(const NodeSet& nodes, std::span<const std::int32_t> ids, double cutoff) {
+  /// Bins nodes.{x,y,z}[ids[j]] (j: local index). Cells have an edge >= `cutoff` /
+  /// `subdivisions` along every axis with more than one cell; a query scans `subdivisions`
+  /// cells on either side. Returns -1, or the local index of the first node with a non-finite
+  /// coordinate (nothing is binned then).
+  std::int64_t build(const NodeSet& nodes, std::span<const std::int32_t> ids, double cutoff,
+                     int subdivisions = 1) {
     const std::size_t n = ids.size();
     cutoff_ = cutoff;
-    double lo[3] = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
-                    std::numeric_limits<double>::max()};
-    double hi[3] = {std::numeric_limits<double>::lowest(), std::numeric_limits<double>::lowest(),
-                    std::numeric_limits<double>::lowest()};
-    for (std::size_t j = 0; j < n; ++j) {
-      const auto i = static_cast<std::size_t>(ids[j]);
-      const double p[3] = {nodes.x[i], nodes.y[i], nodes.z[i]};
-      if (!std::isfinite(p[0] + p[1] + p[2])) {
-        clear_cells();
-        return static_cast<std::int64_t>(j);
-      }
-      for (int d = 0; d < 3; ++d) {
-        lo[d] = std::min(lo[d], p[d]);
-        hi[d] = std::max(hi[d], p[d]);
+    reach_ = std::max(1, subdivisions);
+    // Bounding box and finiteness in one SIMD loop (x - x == 0 exactly when x is finite);
+    // the first bad node is searched only when there is one.
+    const double* const nx = nodes.x.data();
+    const double* const ny = nodes.y.data();
+    const double* const nz = nodes.z.data();
+    const std::int32_t* const id = ids.data();
+    double lo[3], hi[3];
+    if (!detail::bounding_box(nx, ny, nz, id, n, lo, hi)) {
+      for (std::size_t j = 0; j < n; ++j) {
+        const auto i = static_cast<std::size_t>(id[j]);
+        if (!std::isfinite(nx[i] + ny[i] + nz[i])) {
+          clear_cells();
+          return static_cast<std::int64_t>(j);
+        }
       }
     }
     if (n == 0) {
       clear_cells();
       return -1;
     }
-    // Cell counts: floor(extent / cutoff) per axis, capped so that the grid never has many
-    // more cells than nodes (a sparse cloud spread over a large region).
-    double edge = cutoff;
+    // Cell counts: floor(extent / (cutoff / reach)) per axis, capped so that the grid never
+    // has many more cells than nodes (a sparse cloud spread over a large region).
+    double edge = cutoff / reach_;
     const double max_cells = 64.0 + 8.0 * static_cast<double>(n);
     for (;;) {
       double total = 1;
@@ -87,17 +134,14 @@ public:
     const std::size_t ncell = std::size_t(dim_[0]) * std::size_t(dim_[1]) * std::size_t(dim_[2]);
     start_.assign(ncell + 1, 0);
     cell_of_.resize(n);
-    for (std::size_t j = 0; j < n; ++j) {
-      const auto i = static_cast<std::size_t>(ids[j]);
-      const std::size_t c =
-          flat(cell_coord(nodes.x[i], 0), cell_coord(nodes.y[i], 1), cell_coord(nodes.z[i], 2));
-      cell_of_[j] = static_cast<std::int32_t>(c);
-      ++start_[c + 1];
-    }
+    detail::cell_ids(nx, ny, nz, id, n, origin_, inv_, dim_, cell_of_.data());
+    for (std::size_t j = 0; j < n; ++j)
+      ++start_[std::size_t(cell_of_[j]) + 1];
     for (std::size_t c = 0; c < ncell; ++c)
       start_[c + 1] += start_[c];
     fill_.assign(start_.begin(), start_.end() - 1);
     local_.resize(n);
+    node_.resize(n);
     xs_.resize(n);
     ys_.resize(n);
     zs_.resize(n);
@@ -105,6 +149,7 @@ public:
       const auto i = static_cast<std::size_t>(ids[j]);
       const std::size_t s = static_cast<std::size_t>(fill_[std::size_t(cell_of_[j])]++);
       local_[s] = static_cast<std::int32_t>(j);
+      node_[s] = ids[j];
       xs_[s] = nodes.x[i];
       ys_[s] = nodes.y[i];
       zs_[s] = nodes.z[i];
@@ -116,14 +161,28 @@ public:
   /// where (dx, dy, dz) = p - x_j. Visit order depends only on the binned positions.
   template <class F>
   void for_each_within(double px, double py, double pz, F&& f) const {
-    if (start_.size() < 2) return;
     const double rc2 = cutoff_ * cutoff_;
+    for_each_row(px, py, pz, [&](std::size_t s0, std::size_t s1) {
+      for (std::size_t s = s0; s < s1; ++s) {
+        const double dx = px - xs_[s], dy = py - ys_[s], dz = pz - zs_[s];
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 < rc2) f(local_[s], dx, dy, dz, r2);
+      }
+    });
+  }
+
+  /// Calls f(s0, s1) for the ranges [s0, s1) of cell-order slots that for_each_within() scans
+  /// around p, in the same order (one range per (y, z) row of at most 2m+1 cells). A caller with
+  /// its own (e.g. vectorised) distance test reads the slots through xs(), ys(), zs(), local().
+  template <class F>
+  void for_each_row(double px, double py, double pz, F&& f) const {
+    if (start_.size() < 2) return;
     int lo[3], hi[3];
     const double p[3] = {px, py, pz};
     for (int d = 0; d < 3; ++d) {
       const int c = query_coord(p[d], d);
-      lo[d] = std::max(0, c - 1);
-      hi[d] = std::min(dim_[d] - 1, c + 1);
+      lo[d] = std::max(0, c - reach_);
+      hi[d] = std::min(dim_[d] - 1, c + reach_);
       if (lo[d] > hi[d]) return;
     }
     for (int cz = lo[2]; cz <= hi[2]; ++cz)
@@ -132,18 +191,23 @@ public:
         const std::size_t c0 = flat(lo[0], cy, cz), c1 = flat(hi[0], cy, cz);
         const auto s0 = static_cast<std::size_t>(start_[c0]);
         const auto s1 = static_cast<std::size_t>(start_[c1 + 1]);
-        for (std::size_t s = s0; s < s1; ++s) {
-          const double dx = px - xs_[s], dy = py - ys_[s], dz = pz - zs_[s];
-          const double r2 = dx * dx + dy * dy + dz * dz;
-          if (r2 < rc2) f(local_[s], dx, dy, dz, r2);
-        }
+        if (s1 > s0) f(s0, s1);
       }
   }
+
+  /// Binned coordinates, local indices and node ids (ids[local]) in cell order (slot s),
+  /// valid until the next build.
+  const double* xs() const { return xs_.data(); }
+  const double* ys() const { return ys_.data(); }
+  const double* zs() const { return zs_.data(); }
+  const std::int32_t* local() const { return local_.data(); }
+  const std::int32_t* node() const { return node_.data(); }
 
   double cutoff() const { return cutoff_; }
   std::size_t cell_count() const { return start_.empty() ? 0 : start_.size() - 1; }
   std::size_t memory_bytes() const {
-    return (start_.capacity() + fill_.capacity() + cell_of_.capacity() + local_.capacity()) *
+    return (start_.capacity() + fill_.capacity() + cell_of_.capacity() + local_.capacity() +
+            node_.capacity()) *
                sizeof(std::int32_t) +
            (xs_.capacity() + ys_.capacity() + zs_.capacity()) * sizeof(double);
   }
@@ -152,16 +216,14 @@ private:
   void clear_cells() {
     start_.clear();
     local_.clear();
-  }
-  int cell_coord(double v, int d) const {
-    const int c = static_cast<int>((v - origin_[d]) * inv_[d]);
-    return std::clamp(c, 0, dim_[d] - 1);
+    node_.clear();
   }
   // A query point may lie outside the box: clamp in floating point first (no int overflow);
-  // -1 and dim are "just outside", whose neighbour range still touches the border cells.
+  // -reach..-1 and dim..dim+reach-1 are "just outside", whose neighbour range still touches
+  // the border cells; -reach-1 and dim+reach touch none.
   int query_coord(double v, int d) const {
     const double c = std::floor((v - origin_[d]) * inv_[d]);
-    return static_cast<int>(std::clamp(c, -2.0, static_cast<double>(dim_[d]) + 1.0));
+    return static_cast<int>(std::clamp(c, -1.0 - reach_, static_cast<double>(dim_[d] + reach_)));
   }
   std::size_t flat(int cx, int cy, int cz) const {
     return (std::size_t(cz) * std::size_t(dim_[1]) + std::size_t(cy)) * std::size_t(dim_[0]) +
@@ -169,10 +231,11 @@ private:
   }
 
   double cutoff_ = 0;
+  int reach_ = 1; // cells scanned on either side of the query's cell
   double origin_[3] = {0, 0, 0};
   double inv_[3] = {0, 0, 0};
   int dim_[3] = {1, 1, 1};
-  std::vector<std::int32_t> start_, fill_, cell_of_, local_;
+  std::vector<std::int32_t> start_, fill_, cell_of_, local_, node_;
   std::vector<double> xs_, ys_, zs_;
 };
 
