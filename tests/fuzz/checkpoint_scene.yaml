@@ -9,4 +9,4 @@ bodies:
   - {name: substrate, model: lsm_substrate, nx: 10, ny: 10, nz: 2, k: 2.0e-4}
 coupling: {model: bounce_back}
 adhesion:
-  - {name: glue, model: morse, between: [capsule, substrate]}
+  - {name: bonds, model: bell, between: [capsule, substrate], k_on: 0.05}

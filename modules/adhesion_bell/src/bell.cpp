@@ -919,6 +919,84 @@ void BellAdhesion::form_all_bonds() {
   set_bonds(a, b);
 }
 
+void BellAdhesion::save_state(StateWriter& out) const {
+  CAPSIM_CHECK(!pending_, "adhesion 'bell': save_state between compute_forces and apply_topology");
+  out.put("bond_a", bond_a_);
+  out.put("bond_b", bond_b_);
+  out.put("bond_hazard_left", bond_h_);
+  const std::size_t ne = events_.size();
+  std::vector<std::int64_t> step(ne);
+  std::vector<double> geo(4 * ne);
+  std::vector<std::int32_t> nodes(2 * ne);
+  for (std::size_t k = 0; k < ne; ++k) {
+    const RuptureEvent& e = events_[k];
+    step[k] = e.step;
+    geo[4 * k] = e.dx;
+    geo[4 * k + 1] = e.dy;
+    geo[4 * k + 2] = e.r;
+    geo[4 * k + 3] = e.length;
+    nodes[2 * k] = e.a_node;
+    nodes[2 * k + 1] = e.b_node;
+  }
+  out.put("event_step", step);
+  out.put("event_geometry", geo);
+  out.put("event_nodes", nodes);
+  const std::int64_t counters[9] = {dropped_,         formed_step_,    broken_step_,
+                                    formed_total_,    broken_total_,   formed_observed_,
+                                    broken_observed_, pairs_in_range_, bonds_seen_};
+  out.put("counters", std::span<const std::int64_t>(counters));
+  const double obs[3] = {energy_, mean_tension_, mean_length_};
+  out.put("observables", std::span<const double>(obs));
+}
+
+void BellAdhesion::load_state(StateReader& in) {
+  CAPSIM_CHECK(a_ && b_, "adhesion 'bell': load_state before bind");
+  // At most one bond per pair of adhesive nodes.
+  const std::size_t max_bonds = a_ids_.size() * b_ids_.size();
+  std::vector<std::int32_t> a, b;
+  std::vector<double> h;
+  in.get_resize("bond_a", a, max_bonds);
+  b.resize(a.size());
+  h.resize(a.size());
+  in.get("bond_b", b);
+  in.get("bond_hazard_left", h);
+  try {
+    set_bonds(a, b, h); // validates nodes, duplicates and hazards
+  } catch (const CheckpointError&) {
+    throw;
+  } catch (const Error& e) {
+    in.fail(e.what());
+  }
+  std::vector<std::int64_t> step;
+  std::vector<double> geo;
+  std::vector<std::int32_t> nodes;
+  in.get_resize("event_step", step, static_cast<std::size_t>(params_.rupture_buffer));
+  geo.resize(4 * step.size());
+  nodes.resize(2 * step.size());
+  in.get("event_geometry", geo);
+  in.get("event_nodes", nodes);
+  events_.resize(step.size());
+  for (std::size_t k = 0; k < step.size(); ++k)
+    events_[k] = {step[k],        geo[4 * k],   geo[4 * k + 1],  geo[4 * k + 2],
+                  geo[4 * k + 3], nodes[2 * k], nodes[2 * k + 1]};
+  std::int64_t c[9];
+  in.get("counters", std::span<std::int64_t>(c));
+  dropped_ = c[0];
+  formed_step_ = c[1];
+  broken_step_ = c[2];
+  formed_total_ = c[3];
+  broken_total_ = c[4];
+  formed_observed_ = c[5];
+  broken_observed_ = c[6];
+  pairs_in_range_ = c[7];
+  bonds_seen_ = c[8];
+  double obs[3];
+  in.get("observables", std::span<double>(obs));
+  energy_ = obs[0]; // set_bonds evaluated them at the restored positions; keep the saved ones
+  mean_tension_ = obs[1];
+  mean_length_ = obs[2];
+}
+
 void BellAdhesion::drain_ruptures(std::vector<RuptureEvent>& out) {
   out.insert(out.end(), events_.begin(), events_.end());
   events_.clear();

@@ -161,6 +161,10 @@ public:
   /// mean_bond_length, energy, ruptures_dropped.
   void observe(Observables& out) const override;
   std::size_t memory_bytes() const override;
+  /// Checkpoint: the bonds with their remaining hazards, rupture events not yet drained, the
+  /// counters and the last step's observables (docs/checkpoint.md).
+  void save_state(StateWriter& out) const override;
+  void load_state(StateReader& in) override;
 
   const BellParams& params() const { return params_; }
   const BellRates& rates() const { return rates_; }
