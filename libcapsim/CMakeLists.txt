@@ -15,6 +15,7 @@ set(CAPSIM_CORE_SOURCES
   src/files.cpp
   src/vtk.cpp
   src/output.cpp
+  src/sweep.cpp
 )
 configure_file(version.hpp.in ${CMAKE_BINARY_DIR}/generated/include/capsim/core/version.hpp @ONLY)
 add_library(capsim_core ${CAPSIM_CORE_SOURCES})

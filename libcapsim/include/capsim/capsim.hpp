@@ -20,5 +20,6 @@
 #include <capsim/io/output.hpp>
 #include <capsim/io/signals.hpp>
 #include <capsim/io/state.hpp>
+#include <capsim/io/sweep.hpp>
 #include <capsim/io/vtk.hpp>
 #include <capsim/modules.hpp>
