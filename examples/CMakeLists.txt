@@ -2,6 +2,7 @@
 # runs in CTest with a tiny step count.
 add_subdirectory(capsim)
 install(TARGETS capsim_driver RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/tools/capsim-plot-sweep DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(TARGET capsim::lbm_d3q19)
   add_subdirectory(couette)
   if(CAPSIM_BUILD_TESTS)

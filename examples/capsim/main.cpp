@@ -6,6 +6,8 @@
 //   capsim check SCENE.yaml [--set ...]     validate, print groups and memory; runs nothing
 //   capsim modules [NAME]                    list modules, or one module's parameter table
 //   capsim bench NAME [ARGS...]              run a module's benchmark (`capsim bench` lists)
+//   capsim sweep SWEEP.yaml [--workers N] [--only ID | --aggregate | --slurm] [--plot]
+//                                            parameter sweep as parallel runs (docs/sweep.md)
 //
 // Exit codes: 0 success, 2 bad input (usage, scene, unusable checkpoint), 3 numerical
 // failure, 4 I/O error, 5 stopped by SIGINT/SIGTERM with a checkpoint written, 1 anything else.
@@ -14,11 +16,14 @@
 // The program is short on purpose: a driver only (1) fills a Registry with the modules it
 // knows, (2) loads a Scene, (3) builds the System the scene names, (4) hands it to the
 // Scheduler with the observers it wants (output files, a progress line), and (5) reports.
+#include "sweep_command.hpp"
+
 #include <capsim/capsim.hpp>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fmt/format.h>
 #include <iostream>
 #include <string>
@@ -35,6 +40,7 @@ struct Args {
   std::vector<std::string> sets, rest;
   long long steps = -1, threads = -1;
   bool quiet = false;
+  SweepOptions sweep; ///< the options of `capsim sweep`
 };
 
 [[noreturn]] void usage_error(const std::string& msg) {
@@ -52,6 +58,9 @@ void print_help() {
                "  capsim inspect CHECKPOINT\n"
                "  capsim modules [NAME]\n"
                "  capsim bench [NAME [ARGS...]]\n"
+               "  capsim sweep SWEEP.yaml [--workers N] [--plot]    parameter sweep "
+               "(docs/sweep.md)\n"
+               "  capsim sweep SWEEP.yaml --aggregate | --slurm [--time HH:MM:SS] | --only ID\n"
                "  capsim version\n\n"
                "exit codes: 0 ok, 2 bad input, 3 numerical failure, 4 I/O error,\n"
                "            5 stopped by SIGINT/SIGTERM (checkpoint written; continue with "
@@ -92,6 +101,18 @@ Args parse(int argc, char** argv) {
       a.quiet = true;
     else if (s == "--restart")
       a.restart = value();
+    else if (a.command == "sweep" && s == "--workers")
+      a.sweep.workers = number(value());
+    else if (a.command == "sweep" && s == "--only")
+      a.sweep.only = number(value());
+    else if (a.command == "sweep" && s == "--aggregate")
+      a.sweep.aggregate = true;
+    else if (a.command == "sweep" && s == "--slurm")
+      a.sweep.slurm = true;
+    else if (a.command == "sweep" && s == "--plot")
+      a.sweep.plot = true;
+    else if (a.command == "sweep" && s == "--time")
+      a.sweep.time = value();
     else if (s.rfind("--", 0) == 0)
       usage_error("unknown option " + s);
     else if (a.command == "modules" && a.name.empty())
@@ -377,6 +398,15 @@ int main(int argc, char** argv) {
     if (a.command == "modules") return cmd_modules(registry, a);
     if (a.command == "bench") return cmd_bench(registry, a);
     if (a.command == "inspect") return cmd_inspect(a);
+    if (a.command == "sweep") {
+      // The runs are children of this very executable.
+      SweepOptions o = a.sweep;
+      o.file = a.scene;
+      std::error_code ec;
+      const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+      o.self = ec ? std::string(argv[0]) : self.string();
+      return run_sweep_command(registry, o);
+    }
     if (a.command == "version") {
       std::cout << "capsim " << capsim::version() << "\n";
       return kExitOk;

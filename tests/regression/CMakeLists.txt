@@ -22,3 +22,26 @@ if(Python3_FOUND AND TARGET capsim::lbm_d3q19 AND TARGET capsim::lsm_shell AND
       --work ${CMAKE_CURRENT_BINARY_DIR}/restart --steps 600 --checkpoint-interval 50 --kills 5)
   set_tests_properties(regression:restart_exact PROPERTIES LABELS "regression" TIMEOUT 900)
 endif()
+
+# `capsim sweep` end to end (docs/sweep.md): a tiny fluid-only sweep with 2 workers, re-runs
+# that redo nothing, --only, SIGTERM + continue (bit-identical to an uninterrupted run), a
+# numerical failure, bad sweep files, --slurm, and --plot where a python3 has matplotlib.
+if(Python3_FOUND AND TARGET capsim::lbm_d3q19)
+  set(_plot_python "")
+  foreach(_py IN ITEMS ${Python3_EXECUTABLE} /usr/bin/python3)
+    if(NOT _plot_python AND EXISTS ${_py})
+      execute_process(COMMAND ${_py} -c "import matplotlib" RESULT_VARIABLE _rc OUTPUT_QUIET ERROR_QUIET)
+      if(_rc EQUAL 0)
+        set(_plot_python ${_py})
+      endif()
+    endif()
+  endforeach()
+  set(_plot_args "")
+  if(_plot_python)
+    set(_plot_args --python ${_plot_python})
+  endif()
+  add_test(NAME regression:sweep
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cases.py
+      --driver $<TARGET_FILE:capsim_driver> --work ${CMAKE_CURRENT_BINARY_DIR}/sweep ${_plot_args})
+  set_tests_properties(regression:sweep PROPERTIES LABELS "regression" TIMEOUT 300)
+endif()
