@@ -21,6 +21,7 @@
 #include <iostream>
 #include <map>
 #include <spawn.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -149,6 +150,20 @@ bool run_pool(const SweepOptions& o, const Sweep& sw, const std::vector<std::siz
       const std::size_t i = queue.front();
       queue.pop_front();
       const SweepRun& run = sw.runs[i];
+      // The run's lock: an open file description the child inherits, so it stays locked
+      // while the run lives, even if this sweep dies; a second sweep leaves the run alone.
+      capsim::io::make_directories(run.dir);
+      const std::string lock = run.dir + "/sweep.lock";
+      const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT, 0644);
+      if (fd < 0)
+        throw capsim::IoError(fmt::format("cannot open '{}': {}", lock, std::strerror(errno)));
+      if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        ::close(fd);
+        ++done;
+        std::cout << fmt::format("run {} is being run by another process; left alone\n", run.id)
+                  << std::flush;
+        continue;
+      }
       const RunAction action = capsim::io::next_action(capsim::io::read_run(run));
       capsim::io::begin_attempt(run);
       const auto cmd = run_command(o, sw, run, action);
@@ -157,7 +172,14 @@ bool run_pool(const SweepOptions& o, const Sweep& sw, const std::vector<std::siz
         std::ofstream l(log, std::ios::app);
         l << fmt::format("=== capsim sweep {}: {}\n", now_text(), shell_line(cmd));
       }
-      const pid_t pid = spawn(cmd, log, false);
+      pid_t pid = 0;
+      try {
+        pid = spawn(cmd, log, false);
+      } catch (...) {
+        ::close(fd);
+        throw;
+      }
+      ::close(fd); // the child holds the lock now
       running[pid] = {i, std::chrono::steady_clock::now()};
       std::cout << fmt::format("[{:>{}}/{}] run {} {}\n", done + running.size(),
                                std::to_string(todo.size()).size(), todo.size(), run.id,
@@ -165,6 +187,7 @@ bool run_pool(const SweepOptions& o, const Sweep& sw, const std::vector<std::siz
                                                             : "started")
                 << std::flush;
     }
+    if (running.empty()) continue; // every queued run was locked elsewhere
     int status = 0;
     const pid_t pid = ::waitpid(-1, &status, WNOHANG);
     if (pid == 0 || (pid < 0 && errno == EINTR)) {

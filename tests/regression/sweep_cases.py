@@ -6,7 +6,8 @@
    recomputed here).
 2. Running it again starts nothing (each run's log.txt has one attempt line, summary.json
    files are untouched); --aggregate rewrites the tables without running anything.
-3. --only ID runs one run (a deleted folder is redone), --only out of range exits 2.
+3. --only ID runs one run (a deleted folder is redone), --only out of range exits 2; a run
+   whose lock another process holds is left alone.
 4. SIGTERM to a sweep of longer runs: the runs checkpoint, the sweep exits 5 with the runs
    `interrupted`; running it again continues them from their checkpoints, and the final
    observables equal those of an uninterrupted `capsim run` of the same run bit for bit.
@@ -154,6 +155,17 @@ check(rc == 0 and "nothing to do" in out and attempts("out/tiny", "0001") == 1,
       f"--only of a completed run does nothing: {out}")
 rc, out = run("sweep", "tiny.yaml", "--only", "4")
 check(rc == 2 and "--only" in out, f"--only out of range exits 2: {out}")
+
+# A run locked by another process (a second sweep, or the orphan of a killed one) is left alone.
+import fcntl
+os.remove(os.path.join(a.work, "out/tiny/runs/0003/summary.json"))
+with open(os.path.join(a.work, "out/tiny/runs/0003/sweep.lock"), "a") as lock:
+    fcntl.flock(lock, fcntl.LOCK_EX)
+    rc, out = run("sweep", "tiny.yaml")
+    check(rc == 5 and "run 0003 is being run by another process" in out, f"locked run: {out}")
+    check(attempts("out/tiny", "0003") == 1, "a locked run is not started")
+rc, out = run("sweep", "tiny.yaml")
+check(rc == 0 and attempts("out/tiny", "0003") == 2, f"unlocked, it runs: {out}")
 
 # --- 4. SIGTERM, then continue --------------------------------------------------------------
 sweep_file("long.yaml", """out: out/long
