@@ -54,6 +54,9 @@ public:
   void report(capsim::GroupReport&, const capsim::Units&) const override {}
   void observe(capsim::Observables& out) const override { out.add("load", "m*dx/dt^2", last_); }
   std::size_t memory_bytes() const override { return 0; }
+  // The load is a function of the step; only the last value (an observable) is state.
+  void save_state(capsim::StateWriter& out) const override { out.put_value("load", last_); }
+  void load_state(capsim::StateReader& in) override { last_ = in.get_value<double>("load"); }
 
 private:
   double press_;

@@ -91,6 +91,16 @@ public:
     out.add("energy", "m*dx^2/dt^2", energy_);
   }
   std::size_t memory_bytes() const override { return cells_.memory_bytes(); }
+  // Checkpoints: save everything a later step or output reads. The glue has no topology, so
+  // that is the last step's observables (the cell list is rebuilt every step).
+  void save_state(capsim::StateWriter& out) const override {
+    out.put_value("energy", energy_);
+    out.put_value<std::uint64_t>("pairs", pairs_);
+  }
+  void load_state(capsim::StateReader& in) override {
+    energy_ = in.get_value<double>("energy");
+    pairs_ = std::size_t(in.get_value<std::uint64_t>("pairs"));
+  }
 
 private:
   SoftGluePotential pot_;

@@ -329,6 +329,48 @@ TEST_CASE("contract: 1 and 2 threads give identical forces and energies") {
   }
 }
 
+TEST_CASE("contract: save_state/load_state continue the model bit for bit") {
+  for (const auto& name : adhesion_models()) {
+    INFO("model " << name);
+    const double rc = cutoff_of(name);
+    Contact ref(name, rc, 5), first(name, rc, 5), second(name, rc, 5);
+    auto step = [](Contact& c, std::int64_t t) {
+      forces(*c.m, c.a, c.b, t, 1);
+      c.m->apply_topology(StepInfo{t, 1.0, 1});
+    };
+    for (std::int64_t t = 0; t < 150; ++t) {
+      step(ref, t);
+      step(first, t);
+    }
+    StateWriter w;
+    first.m->save_state(w);
+    StateReader r(w.bytes(), name);
+    second.m->load_state(r);
+    CHECK(r.at_end());
+    for (std::int64_t t = 150; t < 300; ++t) {
+      step(ref, t);
+      step(second, t);
+      using Field = std::vector<double> NodeSet::*;
+      for (Field v : {&NodeSet::fx, &NodeSet::fy, &NodeSet::fz}) {
+        REQUIRE(std::memcmp((ref.a.nodes().*v).data(), (second.a.nodes().*v).data(),
+                            ref.a.nodes().size() * sizeof(double)) == 0);
+        REQUIRE(std::memcmp((ref.b.nodes().*v).data(), (second.b.nodes().*v).data(),
+                            ref.b.nodes().size() * sizeof(double)) == 0);
+      }
+    }
+    Observables o1, o2;
+    ref.m->observe(o1);
+    second.m->observe(o2);
+    CHECK(o1.values() == o2.values());
+    // A truncated archive is refused with CheckpointError, never misread.
+    if (w.bytes().size() > 4) {
+      Contact third(name, rc, 5);
+      StateReader bad(std::string_view(w.bytes()).substr(0, w.bytes().size() - 3), name);
+      CHECK_THROWS_AS(third.m->load_state(bad), CheckpointError);
+    }
+  }
+}
+
 TEST_CASE("contract: observables, report, memory") {
   for (const auto& name : adhesion_models()) {
     INFO("model " << name);
