@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <ostream>
@@ -94,7 +95,7 @@ double median(std::vector<double> v) {
 } // namespace
 
 int run_benchmark(const std::vector<std::string>& args, std::ostream& out) {
-  int steps = 200, reps = 5, threads = 1, warmup = 20;
+  int steps = 200, reps = 5, threads = 1, warmup = 20, hash_steps = 0;
   double drift = 1e-3;
   bool frozen = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -116,9 +117,11 @@ int run_benchmark(const std::vector<std::string>& args, std::ostream& out) {
       drift = 0.0;
     else if (args[i] == "--frozen")
       frozen = true;
+    else if (args[i] == "--hash")
+      next(hash_steps);
     else {
       out << "usage: capsim bench coupling [--steps N] [--reps N] [--threads N] [--warmup N] "
-             "[--static] [--frozen]\n";
+             "[--static] [--frozen] [--hash N]\n";
       return 2;
     }
   }
@@ -154,6 +157,49 @@ int run_benchmark(const std::vector<std::string>& args, std::ostream& out) {
   rc.threads = threads;
   rc.check_interval = 1000000;
   Scheduler sched(sys, rc);
+  if (hash_steps > 0) {
+    // Diagnostic: a checksum of the whole state after every step (node positions, velocities,
+    // forces, the fluid's fields and cell flags, the coupling's counters, ledger and momentum
+    // in transit), to check that a change of the coupling's code leaves the results
+    // bit-for-bit the same. Prints one line per step.
+    const auto* cpl = static_cast<const BounceBack*>(sys.coupling.get());
+    std::uint64_t h = 1469598103934665603ull;
+    auto mix = [&](const void* p, std::size_t n) {
+      const auto* b = static_cast<const unsigned char*>(p);
+      for (std::size_t i = 0; i < n; ++i)
+        h = (h ^ b[i]) * 1099511628211ull;
+    };
+    auto mixv = [&](const auto& v) { mix(v.data(), v.size() * sizeof(v[0])); };
+    for (int st = 0; st < hash_steps; ++st) {
+      sched.run(1);
+      for (auto& b : sys.bodies) {
+        const NodeSet& nd = b->nodes();
+        for (const auto* v : {&nd.x, &nd.y, &nd.z, &nd.vx, &nd.vy, &nd.vz, &nd.fx, &nd.fy, &nd.fz})
+          mixv(*v);
+      }
+      const FluidFields F = sys.fluid->fields();
+      mixv(F.rho);
+      mixv(F.ux);
+      mixv(F.uy);
+      mixv(F.uz);
+      mixv(F.flags);
+      const auto& cs = cpl->stats();
+      const double vals[] = {double(cs.links),
+                             double(cs.solid_cells),
+                             double(cs.covered),
+                             double(cs.uncovered),
+                             cs.ledger(),
+                             double(cpl->body_links(0)),
+                             double(cpl->body_links(1))};
+      mix(vals, sizeof vals);
+      const auto tr = cpl->momentum_in_transit();
+      mix(tr.data(), sizeof(double) * 3);
+      for (std::size_t b = 0; b < sys.bodies.size(); ++b)
+        mix(cpl->body_force(b).data(), sizeof(double) * 3);
+      out << fmt::format("step {} hash {:016x}\n", st + 1, h);
+    }
+    return 0;
+  }
   sched.run(warmup);
   std::vector<double> fluid_ms, hydro_ms, geom_ms, solid_ms, ratio;
   for (int r = 0; r < reps; ++r) {

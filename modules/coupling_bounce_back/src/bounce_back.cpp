@@ -28,6 +28,17 @@
 
 namespace capsim::coupling {
 
+namespace detail {
+/// A segment with fluid at both ends that crosses a surface. A line grazing a convex surface
+/// crosses it twice within one segment (legitimate); crossings of two different surfaces within
+/// one segment mean the solid between them is thinner than a link (a leak).
+struct BounceBackCandidate {
+  std::int64_t lo, hi;
+  std::int32_t family;
+  std::uint32_t surface; // body << 8 | surface index
+};
+} // namespace detail
+
 namespace {
 using detail::Hit;
 using detail::Tri;
@@ -118,6 +129,19 @@ struct BodyState {
   bool still = false; // every vbar component is zero (wall velocities are exactly zero)
   std::array<double, 3> force{};
   std::size_t links = 0;
+  // Static link cache: while the body is static (`unchanged`), its link output (the links and
+  // thin-material candidates find_links made from its raw crossings) depends only on the cell
+  // flags at the two ends of its crossings and on the links earlier bodies made at those
+  // cells. Its crossings' cells are marked in BounceBackState::touch (touch_set); the output is
+  // kept (lc_valid) and replayed while no covered or uncovered cell and no other body's link
+  // lies on a marked cell.
+  bool touch_set = false, lc_valid = false, lc_conflict = false;
+  std::vector<std::int64_t> touch_cells, lc_cell;
+  std::vector<std::int8_t> lc_q;
+  std::vector<std::int32_t> lc_ln;
+  std::vector<double> lc_lw;
+  std::vector<detail::BounceBackCandidate> lc_cand;
+  std::size_t lc_links = 0;
   CouplingStability stab;
   // work arrays
   std::vector<Tri> tv;
@@ -153,15 +177,13 @@ struct detail::BounceBackState {
   std::vector<double> lw;       // 3 per link
   std::size_t nlinks = 0;
   bool first = true;
-  // Segments with fluid at both ends that cross a surface. A line grazing a convex surface
-  // crosses it twice within one segment (legitimate); crossings of two different surfaces
-  // within one segment mean the solid between them is thinner than a link (a leak).
-  struct Candidate {
-    std::int64_t lo, hi;
-    std::int32_t family;
-    std::uint32_t surface; // body << 8 | surface index
-  };
+  using Candidate = BounceBackCandidate;
   std::vector<Candidate> cand;
+  // touch[c]: 1 + index of the static body whose crossings have an end at cell c (kMultiTouch:
+  // several, or a body index >= 254); 0: none. touchq[c] bit q: a crossing of such a body has
+  // its fluid-side end at c and direction q. See BodyState::lc_valid.
+  std::vector<std::uint8_t> touch;
+  std::vector<std::uint32_t> touchq;
   std::int64_t pierced = 0;
   std::int64_t pierced_cell = -1;
   double max_wall_speed = 0;
@@ -280,6 +302,8 @@ void BounceBack::bind(Fluid& fluid, std::span<ElasticBody* const> bodies) {
   m.stamp.assign(std::size_t(m.ncell), 0);
   m.smark.assign(std::size_t(m.ncell), 0);
   m.linkbits.assign(std::size_t(m.ncell), 0);
+  m.touch.assign(std::size_t(m.ncell), 0);
+  m.touchq.assign(std::size_t(m.ncell), 0);
   m.first = true;
 }
 
@@ -387,10 +411,70 @@ template <std::size_t... F>
 void raster_range(const detail::BounceBackState& m, const BodyState& s, std::size_t t0,
                   std::size_t t1, Pool<RawHit>* out, Pool<ZCross>* zc, const Columns& cols,
                   std::index_sequence<F...>) {
+#ifdef CAPSIM_RASTER_AVX512
+  // Families 0-7 one per vector lane (rasterise8), the 9th and the families rasterise8 leaves
+  // to the scalar path (exact zeros of an edge function, large bounding boxes) by
+  // rasterise<F>. Each family has its own list, so the lists hold the same sequences.
+  int qplus[9], qminus[9];
+  for (int f = 0; f < 9; ++f) {
+    const int* d = detail::kFamilies[f].d;
+    qplus[f] = m.qdir[d[0] + 1][d[1] + 1][d[2] + 1];
+    qminus[f] = m.qdir[1 - d[0]][1 - d[1]][1 - d[2]];
+  }
+  const int nz = m.ext.nz;
+  for (std::size_t t = t0; t < t1; ++t) {
+    const Tri& tri = s.tv[t];
+    const auto ti = std::int32_t(t);
+    const unsigned rest = detail::rasterise8(
+        tri, [&](int Fi, int U, int V, int side, double l0, double l1, double l2, double hs) {
+          // exactly what tri_family<F> does with rasterise<F>'s Hit
+          const detail::Family& f = detail::kFamilies[Fi];
+          const int S0 = detail::first_above(hs, side, tri);
+          if (Fi == 2 && zc) {
+            ZCross z;
+            z.col = (U - cols.X0) + cols.ncx * (V - cols.Y0);
+            z.tri = ti;
+            z.z = hs;
+            z.l1 = float(l1);
+            z.l2 = float(l2);
+            z.sign = side > 0 ? 1 : -1;
+            z.k = S0 - 1;
+            zc->append(z);
+          }
+          int Ss, Sf, q;
+          if (side > 0) {
+            Sf = S0;
+            Ss = S0 - 1;
+            q = qminus[Fi];
+          } else {
+            Ss = S0;
+            Sf = S0 - 1;
+            q = qplus[Fi];
+          }
+          auto coord = [&](int S, int k) { return U * f.alpha[k] + V * f.beta[k] + S * f.d[k]; };
+          const int zf = coord(Sf, 2), zs = coord(Ss, 2);
+          if (zf < 0 || zf >= nz || zs < 0 || zs >= nz) return;
+          RawHit r;
+          r.cf = m.wrap_cell(coord(Sf, 0), coord(Sf, 1), zf);
+          r.cs = m.wrap_cell(coord(Ss, 0), coord(Ss, 1), zs);
+          r.tri = ti;
+          r.q = std::int8_t(q);
+          r.family = std::int8_t(Fi);
+          r.w[0] = l0;
+          r.w[1] = l1;
+          r.w[2] = l2;
+          out[Fi].append(r);
+        });
+    if (rest) [[unlikely]]
+      ((rest >> F & 1 ? tri_family<int(F)>(m, tri, ti, out[F], zc, cols) : void()), ...);
+    tri_family<8>(m, tri, ti, out[8], zc, cols);
+  }
+#else
   for (std::size_t t = t0; t < t1; ++t) {
     const Tri& tri = s.tv[t];
     (tri_family<int(F)>(m, tri, std::int32_t(t), out[F], zc, cols), ...);
   }
+#endif
 }
 
 /// Rasterises body s (all families, and the z crossings for the classification) on `threads`
@@ -508,8 +592,19 @@ void classify_body(detail::BounceBackState& m, BodyState& s, std::uint16_t bi,
 
 /// The flag tests on the raw crossings of one body, in family order (chunks in order): links,
 /// candidates.
-void find_links(detail::BounceBackState& m, BodyState& s, std::uint16_t bi, BoundaryLinks& L,
+constexpr std::uint8_t kMultiTouch = 255;
+std::uint8_t touch_id(std::size_t bi) {
+  return bi < 254 ? std::uint8_t(bi + 1) : kMultiTouch;
+}
+
+/// Returns whether one of the links it made is a segment (cell, q) of another static body's
+/// crossings (which the dedup by link bits would then drop there).
+bool find_links(detail::BounceBackState& m, BodyState& s, std::uint16_t bi, BoundaryLinks& L,
                 const std::uint8_t* flags) {
+  const std::uint8_t own = touch_id(bi);
+  const std::uint8_t* touch = m.touch.data();
+  const std::uint32_t* touchq = m.touchq.data();
+  bool foreign = false;
   for (int F = 0; F < 9; ++F)
     for (int c = 0; c < s.chunks; ++c)
       for (const RawHit& r : s.fam[std::size_t(c) * 9 + std::size_t(F)]) {
@@ -534,7 +629,46 @@ void find_links(detail::BounceBackState& m, BodyState& s, std::uint16_t bi, Boun
         m.lw.push_back(r.w[1]);
         m.lw.push_back(r.w[2]);
         ++s.links;
+        if (touchq[std::size_t(r.cf)] >> r.q & 1u) [[unlikely]]
+          foreign |= touch[std::size_t(r.cf)] != own || own == kMultiTouch;
       }
+  return foreign;
+}
+
+/// Marks the cells of the static bodies' crossings (BounceBackState::touch) when the set of
+/// static bodies changed; returns whether it did (the link caches are then stale).
+bool update_touch(detail::BounceBackState& m) {
+  bool changed = false;
+  for (const BodyState& s : m.bodies)
+    changed |= s.touch_set != s.unchanged;
+  if (!changed) return false;
+  for (BodyState& s : m.bodies) {
+    for (const std::int64_t c : s.touch_cells) {
+      m.touch[std::size_t(c)] = 0;
+      m.touchq[std::size_t(c)] = 0;
+    }
+    s.touch_cells.clear();
+    s.touch_set = false;
+    s.lc_valid = false;
+  }
+  for (std::size_t bi = 0; bi < m.bodies.size(); ++bi) {
+    BodyState& s = m.bodies[bi];
+    if (!s.unchanged) continue;
+    const std::uint8_t id = touch_id(bi);
+    for (int F = 0; F < 9; ++F)
+      for (int c = 0; c < s.chunks; ++c)
+        for (const RawHit& r : s.fam[std::size_t(c) * 9 + std::size_t(F)]) {
+          m.touchq[std::size_t(r.cf)] |= 1u << r.q;
+          for (const std::int64_t cell : {r.cf, r.cs}) {
+            std::uint8_t& t = m.touch[std::size_t(cell)];
+            if (t == id) continue;
+            t = t == 0 ? id : kMultiTouch;
+            s.touch_cells.push_back(cell);
+          }
+        }
+    s.touch_set = true;
+  }
+  return true;
 }
 
 /// Transitions of the solid set (covered: solid now, fluid before; uncovered: the reverse)
@@ -805,10 +939,49 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
     m.lw.reserve(3 * bound);
   }
   const std::uint8_t* fl = flags.data();
-  for (std::size_t bi = 0; bi < m.bodies.size(); ++bi) {
-    BodyState& s = m.bodies[bi];
-    s.links = 0;
-    find_links(m, s, std::uint16_t(bi), L, fl);
+  {
+    // Static link caches: stale when the static set changed or a cell at an end of a static
+    // body's crossings changed its flag (covered or uncovered); a body's cache is not used (and
+    // not built) when an earlier body made a link on one of its segments (cell, q).
+    bool stale = update_touch(m);
+    for (const auto* v : {&m.covered, &m.uncovered})
+      for (const SolidRec& r : *v)
+        stale |= m.touch[std::size_t(r.cell)] != 0;
+    bool foreign = false; // an earlier body made a link on a marked segment
+    for (std::size_t bi = 0; bi < m.bodies.size(); ++bi) {
+      BodyState& s = m.bodies[bi];
+      if (stale) s.lc_valid = false;
+      const bool usable = s.touch_set && !foreign && touch_id(bi) != kMultiTouch;
+      if (s.lc_valid && usable) {
+        // replay: the same links, candidates and link bits as find_links
+        const std::size_t n0 = L.cell.size();
+        L.cell.insert(L.cell.end(), s.lc_cell.begin(), s.lc_cell.end());
+        L.q.insert(L.q.end(), s.lc_q.begin(), s.lc_q.end());
+        m.lbody.resize(n0 + s.lc_cell.size(), std::uint16_t(bi));
+        m.ln.insert(m.ln.end(), s.lc_ln.begin(), s.lc_ln.end());
+        m.lw.insert(m.lw.end(), s.lc_lw.begin(), s.lc_lw.end());
+        m.cand.insert(m.cand.end(), s.lc_cand.begin(), s.lc_cand.end());
+        for (std::size_t l = 0; l < s.lc_cell.size(); ++l)
+          m.linkbits[std::size_t(s.lc_cell[l])] |= 1u << s.lc_q[l];
+        s.links = s.lc_links;
+        foreign |= s.lc_conflict;
+        continue;
+      }
+      s.links = 0;
+      const std::size_t n0 = L.cell.size(), c0 = m.cand.size();
+      const bool conflict = find_links(m, s, std::uint16_t(bi), L, fl);
+      foreign |= conflict;
+      s.lc_valid = usable;
+      if (usable) {
+        s.lc_cell.assign(L.cell.begin() + std::ptrdiff_t(n0), L.cell.end());
+        s.lc_q.assign(L.q.begin() + std::ptrdiff_t(n0), L.q.end());
+        s.lc_ln.assign(m.ln.begin() + std::ptrdiff_t(3 * n0), m.ln.end());
+        s.lc_lw.assign(m.lw.begin() + std::ptrdiff_t(3 * n0), m.lw.end());
+        s.lc_cand.assign(m.cand.begin() + std::ptrdiff_t(c0), m.cand.end());
+        s.lc_links = s.links;
+        s.lc_conflict = conflict;
+      }
+    }
   }
   m.pierced = 0;
   m.pierced_cell = -1;
@@ -1198,6 +1371,8 @@ void BounceBack::load_state(StateReader& in) {
     // Caches of the static-body shortcuts: rebuilt by the next update.
     s.cache_valid = s.unchanged = s.was_static = s.solid_is_kstatic = false;
     s.kstatic.clear();
+    s.touch_set = s.lc_valid = false;
+    s.touch_cells.clear();
   }
   std::vector<std::uint32_t> lbody;
   const std::size_t max_links = std::size_t(m.ncell) * 19;
@@ -1241,6 +1416,8 @@ void BounceBack::load_state(StateReader& in) {
   stats_.rho_ref = ledger[4];
   std::fill(m.stamp.begin(), m.stamp.end(), 0u);
   std::fill(m.smark.begin(), m.smark.end(), std::uint8_t(0));
+  std::fill(m.touch.begin(), m.touch.end(), std::uint8_t(0));
+  std::fill(m.touchq.begin(), m.touchq.end(), 0u);
   std::fill(m.linkbits.begin(), m.linkbits.end(), 0u);
   m.epoch = 0;
 }
@@ -1315,7 +1492,8 @@ void BounceBack::report(GroupReport& g, const Units&) const {
 std::size_t BounceBack::memory_bytes() const {
   const auto& m = *impl_;
   std::size_t b = (m.stamp.capacity() + m.linkbits.capacity()) * sizeof(std::uint32_t);
-  b += m.smark.capacity() + m.cand.capacity() * sizeof(detail::BounceBackState::Candidate);
+  b += m.smark.capacity() + m.touch.capacity() + m.touchq.capacity() * 4 +
+       m.cand.capacity() * sizeof(detail::BounceBackState::Candidate);
   for (const auto* v : {&m.covered, &m.uncovered})
     b += v->capacity() * sizeof(SolidRec);
   b += m.lbody.capacity() * 2 + m.ln.capacity() * 4 + m.lw.capacity() * 8;
@@ -1333,6 +1511,9 @@ std::size_t BounceBack::memory_bytes() const {
     for (const auto* v : {&s.raw_solid, &s.solid, &s.work, &s.kstatic})
       b += v->capacity() * sizeof(SolidRec);
     b += (s.cx.capacity() + s.cy.capacity() + s.cz.capacity()) * 8;
+    b += (s.touch_cells.capacity() + s.lc_cell.capacity()) * 8 + s.lc_q.capacity() +
+         s.lc_ln.capacity() * 4 + s.lc_lw.capacity() * 8 +
+         s.lc_cand.capacity() * sizeof(detail::BounceBackCandidate);
   }
   return b;
 }

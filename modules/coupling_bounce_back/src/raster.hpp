@@ -26,6 +26,11 @@
 #include <cmath>
 #include <cstdint>
 
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#define CAPSIM_RASTER_AVX512 1
+#endif
+
 namespace capsim::coupling::detail {
 
 struct Family {
@@ -259,5 +264,165 @@ template <int F, class HitFn>
   }
 #undef CAPSIM_EV
 }
+
+#ifdef CAPSIM_RASTER_AVX512
+namespace raster_impl {
+/// The u and v coefficients of families 0-7, one family per lane, and the lanes whose
+/// coefficient is non-zero.
+struct Lanes8 {
+  alignas(64) double a[3][8];
+  alignas(64) double b[3][8];
+  unsigned char am[3], bm[3], em[3];
+};
+constexpr Lanes8 make_lanes8() {
+  Lanes8 L{};
+  for (int k = 0; k < 3; ++k) {
+    L.am[k] = L.bm[k] = L.em[k] = 0;
+    for (int l = 0; l < 8; ++l) {
+      L.a[k][l] = kFamilies[l].a[k];
+      L.b[k][l] = kFamilies[l].b[k];
+      L.am[k] |= (kFamilies[l].a[k] != 0 ? 1 : 0) << l;
+      L.bm[k] |= (kFamilies[l].b[k] != 0 ? 1 : 0) << l;
+      L.em[k] |= (kFamilies[l].e[k] != 0 ? 1 : 0) << l;
+    }
+  }
+  return L;
+}
+inline constexpr Lanes8 kLanes8 = make_lanes8();
+} // namespace raster_impl
+
+/// Families 0-7 of triangle t at once, one family per lane of an AVX-512 vector, with exactly
+/// the arithmetic of rasterise<F> (the same operations in the same order, the same fused
+/// multiply-adds: u and v as sums of +-x, +-y, +-z with the absent terms -0, which leaves every
+/// value as it is, the edge function fnmadd(dv, U - ua, du (V - va)), the sum E0 + E1 + E2).
+/// Calls hit(F, U, V, side, l0, l1, l2, s) for every line of family F that pierces t, per
+/// family in the order of rasterise<F> (V ascending, then U ascending), with the barycentric
+/// weights and crossing parameter of rasterise<F>'s Hit (l1 = E1/sum, l2 = E2/sum,
+/// l0 = (1 - l1) - l2, s = fma(l2, ds2, fma(l1, ds1, s0)), the compiler's contraction of
+/// rasterise<F>'s expression, computed per vector of candidates). Returns the families (bit F) left
+/// to rasterise<F>: those with an exact zero of an edge function at a candidate line (the symbolic
+/// perturbation decides there) and those with more than 4 x 4 candidate lines. Their hits are not
+/// reported here.
+template <class HitFn>
+[[gnu::always_inline]] inline unsigned rasterise8(const Tri& t, HitFn&& hit) {
+  using raster_impl::kLanes8;
+  const __m512d nz = _mm512_set1_pd(-0.0);
+  __m512d u[3], v[3], sv[3];
+  for (int i = 0; i < 3; ++i) {
+    const __m512d X = _mm512_set1_pd(t.x[i]), Y = _mm512_set1_pd(t.y[i]),
+                  Z = _mm512_set1_pd(t.z[i]);
+    auto comb = [&](const double(*c)[8], const unsigned char* msk) {
+      __m512d r = _mm512_mask_mul_pd(nz, msk[0], _mm512_load_pd(c[0]), X);
+      r = _mm512_add_pd(r, _mm512_mask_mul_pd(nz, msk[1], _mm512_load_pd(c[1]), Y));
+      return _mm512_add_pd(r, _mm512_mask_mul_pd(nz, msk[2], _mm512_load_pd(c[2]), Z));
+    };
+    u[i] = comb(kLanes8.a, kLanes8.am);
+    v[i] = comb(kLanes8.b, kLanes8.bm);
+    // s = e.p, e a unit axis: the coordinate itself
+    sv[i] = _mm512_mask_blend_pd(kLanes8.em[2], _mm512_mask_blend_pd(kLanes8.em[1], X, Y), Z);
+  }
+  const __m512d umin = _mm512_min_pd(_mm512_min_pd(u[0], u[1]), u[2]);
+  const __m512d umax = _mm512_max_pd(_mm512_max_pd(u[0], u[1]), u[2]);
+  const __m512d vmin = _mm512_min_pd(_mm512_min_pd(v[0], v[1]), v[2]);
+  const __m512d vmax = _mm512_max_pd(_mm512_max_pd(v[0], v[1]), v[2]);
+  constexpr int kUp = _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC;
+  constexpr int kDown = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
+  const __m256i U0 = _mm512_cvttpd_epi32(_mm512_roundscale_pd(umin, kUp));
+  const __m256i U1 = _mm512_cvttpd_epi32(_mm512_roundscale_pd(umax, kDown));
+  const __m256i V0 = _mm512_cvttpd_epi32(_mm512_roundscale_pd(vmin, kUp));
+  const __m256i V1 = _mm512_cvttpd_epi32(_mm512_roundscale_pd(vmax, kDown));
+  const __m256i one = _mm256_set1_epi32(1);
+  const __m256i nU = _mm256_add_epi32(_mm256_sub_epi32(U1, U0), one);
+  const __m256i nV = _mm256_add_epi32(_mm256_sub_epi32(V1, V0), one);
+  const __mmask8 any = _mm256_cmpgt_epi32_mask(nU, _mm256_setzero_si256()) &
+                       _mm256_cmpgt_epi32_mask(nV, _mm256_setzero_si256());
+  if (!any) return 0;
+  const __m256i four = _mm256_set1_epi32(4);
+  const __mmask8 big =
+      any & (_mm256_cmpgt_epi32_mask(nU, four) | _mm256_cmpgt_epi32_mask(nV, four));
+  const __mmask8 lanes = any & __mmask8(~big);
+  if (!lanes) return big;
+  // Edge k is opposite vertex k: (1,2), (2,0), (0,1); canonical order lower node index first.
+  __m512d ua[3], va[3], du[3], dv[3];
+  bool neg[3];
+  {
+    const int I[3] = {1, 2, 0}, J[3] = {2, 0, 1};
+    for (int k = 0; k < 3; ++k) {
+      neg[k] = t.id[J[k]] < t.id[I[k]];
+      const int A = neg[k] ? J[k] : I[k], B = neg[k] ? I[k] : J[k];
+      ua[k] = u[A];
+      va[k] = v[A];
+      du[k] = _mm512_sub_pd(u[B], u[A]);
+      dv[k] = _mm512_sub_pd(v[B], v[A]);
+    }
+  }
+  const __m512d flip[3] = {neg[0] ? nz : _mm512_setzero_pd(), neg[1] ? nz : _mm512_setzero_pd(),
+                           neg[2] ? nz : _mm512_setzero_pd()};
+  alignas(32) int nUa[8], nVa[8], U0a[8], V0a[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(nUa), nU);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(nVa), nV);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(U0a), U0);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(V0a), V0);
+  int mu = 0, mv = 0;
+  for (int l = 0; l < 8; ++l)
+    if (lanes >> l & 1) {
+      mu = std::max(mu, nUa[l]);
+      mv = std::max(mv, nVa[l]);
+    }
+  const __m512d ds1 = _mm512_sub_pd(sv[1], sv[0]), ds2 = _mm512_sub_pd(sv[2], sv[0]);
+  struct Cand {
+    alignas(64) double l0[8], l1[8], l2[8], s[8];
+    int i, j;
+    unsigned hits, pos;
+  };
+  Cand buf[16];
+  int nb = 0;
+  __mmask8 zero = 0;
+  const __m512d zd = _mm512_setzero_pd();
+  for (int j = 0; j < mv; ++j) {
+    const __mmask8 rowm = lanes & _mm256_cmpgt_epi32_mask(nV, _mm256_set1_epi32(j));
+    const __m512d V = _mm512_cvtepi32_pd(_mm256_add_epi32(V0, _mm256_set1_epi32(j)));
+    __m512d row[3];
+    for (int k = 0; k < 3; ++k)
+      row[k] = _mm512_mul_pd(du[k], _mm512_sub_pd(V, va[k]));
+    for (int i = 0; i < mu; ++i) {
+      const __mmask8 act = rowm & _mm256_cmpgt_epi32_mask(nU, _mm256_set1_epi32(i));
+      const __m512d U = _mm512_cvtepi32_pd(_mm256_add_epi32(U0, _mm256_set1_epi32(i)));
+      __m512d E[3];
+      __mmask8 p = act, n = act;
+      for (int k = 0; k < 3; ++k) {
+        const __m512d e = _mm512_fnmadd_pd(dv[k], _mm512_sub_pd(U, ua[k]), row[k]);
+        zero |= _mm512_mask_cmp_pd_mask(act, e, zd, _CMP_EQ_UQ); // zero or NaN: scalar path
+        E[k] = _mm512_xor_pd(e, flip[k]); // exact negation for an edge run backwards
+        p &= _mm512_cmp_pd_mask(E[k], zd, _CMP_GT_OQ);
+        n &= _mm512_cmp_pd_mask(E[k], zd, _CMP_LT_OQ);
+      }
+      const __m512d sum = _mm512_add_pd(_mm512_add_pd(E[0], E[1]), E[2]);
+      const __mmask8 h = (p | n) & _mm512_cmp_pd_mask(sum, zd, _CMP_NEQ_UQ);
+      if (!h) continue;
+      Cand& c = buf[nb++];
+      const __m512d l1 = _mm512_div_pd(E[1], sum), l2 = _mm512_div_pd(E[2], sum);
+      _mm512_store_pd(c.l1, l1);
+      _mm512_store_pd(c.l2, l2);
+      _mm512_store_pd(c.l0, _mm512_sub_pd(_mm512_sub_pd(_mm512_set1_pd(1.0), l1), l2));
+      _mm512_store_pd(c.s, _mm512_fmadd_pd(l2, ds2, _mm512_fmadd_pd(l1, ds1, sv[0])));
+      c.i = i;
+      c.j = j;
+      c.hits = h;
+      c.pos = p;
+    }
+  }
+  const unsigned keep = unsigned(lanes) & ~unsigned(zero);
+  for (int b = 0; b < nb; ++b) {
+    const Cand& c = buf[b];
+    for (unsigned k = c.hits & keep; k; k &= k - 1) {
+      const int l = __builtin_ctz(k);
+      hit(l, U0a[l] + c.i, V0a[l] + c.j, (c.pos >> l & 1) ? 1 : -1, c.l0[l], c.l1[l], c.l2[l],
+          c.s[l]);
+    }
+  }
+  return unsigned(big) | (unsigned(zero) & unsigned(lanes));
+}
+#endif
 
 } // namespace capsim::coupling::detail

@@ -456,3 +456,39 @@ TEST_CASE("static-body shortcuts give the links and cells of a full recomputatio
     CHECK(overlapping > 2);
   }
 }
+
+TEST_CASE("static link cache behind a moving body gives the links of a full recomputation") {
+  // The static plate after a moving shell: the plate's links are replayed from its cache while
+  // no covered or uncovered cell and no link of the shell lies on its crossings; the shell
+  // sinks into the plate and comes out again. Every update is compared with a fresh coupling.
+  for (int threads : {1, 2}) {
+    Setup a(28, 26, 24, BounceBackParams{.max_wall_mach = 1.5});
+    auto sph =
+        std::make_unique<RigidSphere>("shell", std::array<double, 3>{13.2, 12.9, 9.1}, 6.1, 3, 4.1);
+    RigidSphere* p = sph.get();
+    p->mode = RigidSphere::Mode::prescribed;
+    p->V = {0.1, -0.05, -0.2};
+    a.bodies.push_back(std::move(sph));
+    a.bodies.push_back(std::make_unique<Plate>("plate", 29, 27, 2.5));
+    a.bind();
+    for (int k = 0; k < 24; ++k) {
+      if (k == 12) p->V = {0.1, -0.05, 0.2};
+      const StepInfo st{k, 1.0, threads};
+      a.cpl.update_geometry(st, a.links);
+      GeomFluid fresh_fluid(28, 26, 24);
+      BounceBack fresh(BounceBackParams{.max_wall_mach = 1.5});
+      fresh.bind(fresh_fluid, a.ptrs);
+      BoundaryLinks fl;
+      fresh.update_geometry(st, fl);
+      INFO("threads " << threads << " update " << k);
+      REQUIRE(fl.size() == a.links.size());
+      CHECK(fl.cell == a.links.cell);
+      CHECK(fl.q == a.links.q);
+      CHECK(a.cpl.body_links(0) == fresh.body_links(0));
+      CHECK(a.cpl.body_links(1) == fresh.body_links(1));
+      const auto fa = a.fluid.fields().flags, fb = fresh_fluid.fields().flags;
+      CHECK(std::equal(fa.begin(), fa.end(), fb.begin()));
+      p->advance(st);
+    }
+  }
+}
