@@ -412,9 +412,10 @@ void raster_range(const detail::BounceBackState& m, const BodyState& s, std::siz
                   std::size_t t1, Pool<RawHit>* out, Pool<ZCross>* zc, const Columns& cols,
                   std::index_sequence<F...>) {
 #ifdef CAPSIM_RASTER_AVX512
-  // Families 0-7 one per vector lane (rasterise8), the 9th and the families rasterise8 leaves
-  // to the scalar path (exact zeros of an edge function, large bounding boxes) by
-  // rasterise<F>. Each family has its own list, so the lists hold the same sequences.
+  // Families 0-7 one per vector lane (rasterise8), family 8 for eight triangles at a time
+  // (rasterise_f8), the cases they leave to the scalar path (exact zeros of an edge function,
+  // large bounding boxes) by rasterise<F> in their place. Each family has its own list, so the
+  // lists hold the same sequences.
   int qplus[9], qminus[9];
   for (int f = 0; f < 9; ++f) {
     const int* d = detail::kFamilies[f].d;
@@ -422,52 +423,69 @@ void raster_range(const detail::BounceBackState& m, const BodyState& s, std::siz
     qminus[f] = m.qdir[1 - d[0]][1 - d[1]][1 - d[2]];
   }
   const int nz = m.ext.nz;
+  auto emit = [&](const Tri& tri, std::int32_t ti, int Fi, int U, int V, int side, double l0,
+                  double l1, double l2, double hs) {
+    // exactly what tri_family<F> does with rasterise<F>'s Hit
+    const detail::Family& f = detail::kFamilies[Fi];
+    const int S0 = detail::first_above(hs, side, tri);
+    if (Fi == 2 && zc) {
+      ZCross z;
+      z.col = (U - cols.X0) + cols.ncx * (V - cols.Y0);
+      z.tri = ti;
+      z.z = hs;
+      z.l1 = float(l1);
+      z.l2 = float(l2);
+      z.sign = side > 0 ? 1 : -1;
+      z.k = S0 - 1;
+      zc->append(z);
+    }
+    int Ss, Sf, q;
+    if (side > 0) {
+      Sf = S0;
+      Ss = S0 - 1;
+      q = qminus[Fi];
+    } else {
+      Ss = S0;
+      Sf = S0 - 1;
+      q = qplus[Fi];
+    }
+    auto coord = [&](int S, int k) { return U * f.alpha[k] + V * f.beta[k] + S * f.d[k]; };
+    const int zf = coord(Sf, 2), zs = coord(Ss, 2);
+    if (zf < 0 || zf >= nz || zs < 0 || zs >= nz) return;
+    RawHit r;
+    r.cf = m.wrap_cell(coord(Sf, 0), coord(Sf, 1), zf);
+    r.cs = m.wrap_cell(coord(Ss, 0), coord(Ss, 1), zs);
+    r.tri = ti;
+    r.q = std::int8_t(q);
+    r.family = std::int8_t(Fi);
+    r.w[0] = l0;
+    r.w[1] = l1;
+    r.w[2] = l2;
+    out[Fi].append(r);
+  };
+  detail::raster_impl::Lanes8Out o;
   for (std::size_t t = t0; t < t1; ++t) {
     const Tri& tri = s.tv[t];
     const auto ti = std::int32_t(t);
     const unsigned rest = detail::rasterise8(
-        tri, [&](int Fi, int U, int V, int side, double l0, double l1, double l2, double hs) {
-          // exactly what tri_family<F> does with rasterise<F>'s Hit
-          const detail::Family& f = detail::kFamilies[Fi];
-          const int S0 = detail::first_above(hs, side, tri);
-          if (Fi == 2 && zc) {
-            ZCross z;
-            z.col = (U - cols.X0) + cols.ncx * (V - cols.Y0);
-            z.tri = ti;
-            z.z = hs;
-            z.l1 = float(l1);
-            z.l2 = float(l2);
-            z.sign = side > 0 ? 1 : -1;
-            z.k = S0 - 1;
-            zc->append(z);
-          }
-          int Ss, Sf, q;
-          if (side > 0) {
-            Sf = S0;
-            Ss = S0 - 1;
-            q = qminus[Fi];
-          } else {
-            Ss = S0;
-            Sf = S0 - 1;
-            q = qplus[Fi];
-          }
-          auto coord = [&](int S, int k) { return U * f.alpha[k] + V * f.beta[k] + S * f.d[k]; };
-          const int zf = coord(Sf, 2), zs = coord(Ss, 2);
-          if (zf < 0 || zf >= nz || zs < 0 || zs >= nz) return;
-          RawHit r;
-          r.cf = m.wrap_cell(coord(Sf, 0), coord(Sf, 1), zf);
-          r.cs = m.wrap_cell(coord(Ss, 0), coord(Ss, 1), zs);
-          r.tri = ti;
-          r.q = std::int8_t(q);
-          r.family = std::int8_t(Fi);
-          r.w[0] = l0;
-          r.w[1] = l1;
-          r.w[2] = l2;
-          out[Fi].append(r);
+        tri, o, [&](int Fi, int U, int V, int side, double l0, double l1, double l2, double hs) {
+          emit(tri, ti, Fi, U, V, side, l0, l1, l2, hs);
         });
     if (rest) [[unlikely]]
       ((rest >> F & 1 ? tri_family<int(F)>(m, tri, ti, out[F], zc, cols) : void()), ...);
-    tri_family<8>(m, tri, ti, out[8], zc, cols);
+  }
+  // family 8, eight triangles at a time
+  for (std::size_t g = t0; g < t1; g += 8) {
+    const int n = int(std::min<std::size_t>(8, t1 - g));
+    const Tri* tp[8];
+    for (int l = 0; l < n; ++l)
+      tp[l] = &s.tv[g + std::size_t(l)];
+    detail::rasterise_f8(
+        tp, n, o,
+        [&](int l, int U, int V, int side, double l0, double l1, double l2, double hs) {
+          emit(*tp[l], std::int32_t(g) + l, 8, U, V, side, l0, l1, l2, hs);
+        },
+        [&](int l) { tri_family<8>(m, *tp[l], std::int32_t(g) + l, out[8], zc, cols); });
   }
 #else
   for (std::size_t t = t0; t < t1; ++t) {

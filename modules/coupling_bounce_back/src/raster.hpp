@@ -291,36 +291,32 @@ constexpr Lanes8 make_lanes8() {
 inline constexpr Lanes8 kLanes8 = make_lanes8();
 } // namespace raster_impl
 
-/// Families 0-7 of triangle t at once, one family per lane of an AVX-512 vector, with exactly
-/// the arithmetic of rasterise<F> (the same operations in the same order, the same fused
-/// multiply-adds: u and v as sums of +-x, +-y, +-z with the absent terms -0, which leaves every
-/// value as it is, the edge function fnmadd(dv, U - ua, du (V - va)), the sum E0 + E1 + E2).
-/// Calls hit(F, U, V, side, l0, l1, l2, s) for every line of family F that pierces t, per
-/// family in the order of rasterise<F> (V ascending, then U ascending), with the barycentric
-/// weights and crossing parameter of rasterise<F>'s Hit (l1 = E1/sum, l2 = E2/sum,
-/// l0 = (1 - l1) - l2, s = fma(l2, ds2, fma(l1, ds1, s0)), the compiler's contraction of
-/// rasterise<F>'s expression, computed per vector of candidates). Returns the families (bit F) left
-/// to rasterise<F>: those with an exact zero of an edge function at a candidate line (the symbolic
-/// perturbation decides there) and those with more than 4 x 4 candidate lines. Their hits are not
-/// reported here.
-template <class HitFn>
-[[gnu::always_inline]] inline unsigned rasterise8(const Tri& t, HitFn&& hit) {
-  using raster_impl::kLanes8;
+namespace raster_impl {
+/// Eight (triangle, family) pairs, one per lane: the candidate lines of every lane tested with
+/// exactly the arithmetic of rasterise<F> (the same operations in the same order, the same fused
+/// multiply-adds: the edge function fnmadd(dv, U - ua, du (V - va)), the sum E0 + E1 + E2), and
+/// the weights and crossing parameter of its Hit (l1 = E1/sum, l2 = E2/sum, l0 = (1 - l1) - l2,
+/// s = fma(l2, ds2, fma(l1, ds1, s0)), the compiler's contraction of rasterise<F>'s expression).
+struct Lanes8Out {
+  struct Cand {
+    alignas(64) double l0[8], l1[8], l2[8], s[8];
+    int i, j;
+    unsigned hits, pos;
+  };
+  Cand buf[16]; // candidate vectors with hits, in the order (V, U) ascending
+  int nb = 0;
+  alignas(32) int U0[8], V0[8];
+  unsigned keep = 0; // lanes whose hits are in buf
+  unsigned rest = 0; // lanes left to rasterise<F> (exact zero of an edge function: the
+                     // perturbation decides; more than 4 x 4 candidate lines)
+};
+/// u, v, s: the vertices' coordinates per lane; neg[k]: lanes whose triangle runs edge k
+/// against the canonical order; valid: the lanes in use.
+[[gnu::always_inline]] inline void lanes8(const __m512d* u, const __m512d* v, const __m512d* sv,
+                                          const __mmask8* neg, __mmask8 valid, Lanes8Out& o) {
+  o.nb = 0;
+  o.keep = o.rest = 0;
   const __m512d nz = _mm512_set1_pd(-0.0);
-  __m512d u[3], v[3], sv[3];
-  for (int i = 0; i < 3; ++i) {
-    const __m512d X = _mm512_set1_pd(t.x[i]), Y = _mm512_set1_pd(t.y[i]),
-                  Z = _mm512_set1_pd(t.z[i]);
-    auto comb = [&](const double(*c)[8], const unsigned char* msk) {
-      __m512d r = _mm512_mask_mul_pd(nz, msk[0], _mm512_load_pd(c[0]), X);
-      r = _mm512_add_pd(r, _mm512_mask_mul_pd(nz, msk[1], _mm512_load_pd(c[1]), Y));
-      return _mm512_add_pd(r, _mm512_mask_mul_pd(nz, msk[2], _mm512_load_pd(c[2]), Z));
-    };
-    u[i] = comb(kLanes8.a, kLanes8.am);
-    v[i] = comb(kLanes8.b, kLanes8.bm);
-    // s = e.p, e a unit axis: the coordinate itself
-    sv[i] = _mm512_mask_blend_pd(kLanes8.em[2], _mm512_mask_blend_pd(kLanes8.em[1], X, Y), Z);
-  }
   const __m512d umin = _mm512_min_pd(_mm512_min_pd(u[0], u[1]), u[2]);
   const __m512d umax = _mm512_max_pd(_mm512_max_pd(u[0], u[1]), u[2]);
   const __m512d vmin = _mm512_min_pd(_mm512_min_pd(v[0], v[1]), v[2]);
@@ -334,35 +330,37 @@ template <class HitFn>
   const __m256i one = _mm256_set1_epi32(1);
   const __m256i nU = _mm256_add_epi32(_mm256_sub_epi32(U1, U0), one);
   const __m256i nV = _mm256_add_epi32(_mm256_sub_epi32(V1, V0), one);
-  const __mmask8 any = _mm256_cmpgt_epi32_mask(nU, _mm256_setzero_si256()) &
+  const __mmask8 any = valid & _mm256_cmpgt_epi32_mask(nU, _mm256_setzero_si256()) &
                        _mm256_cmpgt_epi32_mask(nV, _mm256_setzero_si256());
-  if (!any) return 0;
+  if (!any) return;
   const __m256i four = _mm256_set1_epi32(4);
   const __mmask8 big =
       any & (_mm256_cmpgt_epi32_mask(nU, four) | _mm256_cmpgt_epi32_mask(nV, four));
   const __mmask8 lanes = any & __mmask8(~big);
-  if (!lanes) return big;
-  // Edge k is opposite vertex k: (1,2), (2,0), (0,1); canonical order lower node index first.
-  __m512d ua[3], va[3], du[3], dv[3];
-  bool neg[3];
+  o.rest = big;
+  if (!lanes) return;
+  // Edge k is opposite vertex k: (1,2), (2,0), (0,1); canonical order lower node index first:
+  // from A = (neg ? J : I) to B = (neg ? I : J), the edge function negated where neg.
+  __m512d ua[3], va[3], du[3], dv[3], flip[3];
   {
     const int I[3] = {1, 2, 0}, J[3] = {2, 0, 1};
     for (int k = 0; k < 3; ++k) {
-      neg[k] = t.id[J[k]] < t.id[I[k]];
-      const int A = neg[k] ? J[k] : I[k], B = neg[k] ? I[k] : J[k];
-      ua[k] = u[A];
-      va[k] = v[A];
-      du[k] = _mm512_sub_pd(u[B], u[A]);
-      dv[k] = _mm512_sub_pd(v[B], v[A]);
+      const __m512d uA = _mm512_mask_blend_pd(neg[k], u[I[k]], u[J[k]]);
+      const __m512d uB = _mm512_mask_blend_pd(neg[k], u[J[k]], u[I[k]]);
+      const __m512d vA = _mm512_mask_blend_pd(neg[k], v[I[k]], v[J[k]]);
+      const __m512d vB = _mm512_mask_blend_pd(neg[k], v[J[k]], v[I[k]]);
+      ua[k] = uA;
+      va[k] = vA;
+      du[k] = _mm512_sub_pd(uB, uA);
+      dv[k] = _mm512_sub_pd(vB, vA);
+      flip[k] = _mm512_maskz_mov_pd(neg[k], nz);
     }
   }
-  const __m512d flip[3] = {neg[0] ? nz : _mm512_setzero_pd(), neg[1] ? nz : _mm512_setzero_pd(),
-                           neg[2] ? nz : _mm512_setzero_pd()};
-  alignas(32) int nUa[8], nVa[8], U0a[8], V0a[8];
+  alignas(32) int nUa[8], nVa[8];
   _mm256_store_si256(reinterpret_cast<__m256i*>(nUa), nU);
   _mm256_store_si256(reinterpret_cast<__m256i*>(nVa), nV);
-  _mm256_store_si256(reinterpret_cast<__m256i*>(U0a), U0);
-  _mm256_store_si256(reinterpret_cast<__m256i*>(V0a), V0);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(o.U0), U0);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(o.V0), V0);
   int mu = 0, mv = 0;
   for (int l = 0; l < 8; ++l)
     if (lanes >> l & 1) {
@@ -370,13 +368,6 @@ template <class HitFn>
       mv = std::max(mv, nVa[l]);
     }
   const __m512d ds1 = _mm512_sub_pd(sv[1], sv[0]), ds2 = _mm512_sub_pd(sv[2], sv[0]);
-  struct Cand {
-    alignas(64) double l0[8], l1[8], l2[8], s[8];
-    int i, j;
-    unsigned hits, pos;
-  };
-  Cand buf[16];
-  int nb = 0;
   __mmask8 zero = 0;
   const __m512d zd = _mm512_setzero_pd();
   for (int j = 0; j < mv; ++j) {
@@ -400,7 +391,7 @@ template <class HitFn>
       const __m512d sum = _mm512_add_pd(_mm512_add_pd(E[0], E[1]), E[2]);
       const __mmask8 h = (p | n) & _mm512_cmp_pd_mask(sum, zd, _CMP_NEQ_UQ);
       if (!h) continue;
-      Cand& c = buf[nb++];
+      Lanes8Out::Cand& c = o.buf[o.nb++];
       const __m512d l1 = _mm512_div_pd(E[1], sum), l2 = _mm512_div_pd(E[2], sum);
       _mm512_store_pd(c.l1, l1);
       _mm512_store_pd(c.l2, l2);
@@ -412,16 +403,97 @@ template <class HitFn>
       c.pos = p;
     }
   }
-  const unsigned keep = unsigned(lanes) & ~unsigned(zero);
-  for (int b = 0; b < nb; ++b) {
-    const Cand& c = buf[b];
-    for (unsigned k = c.hits & keep; k; k &= k - 1) {
+  o.keep = unsigned(lanes) & ~unsigned(zero);
+  o.rest |= unsigned(zero) & unsigned(lanes);
+}
+} // namespace raster_impl
+
+/// Families 0-7 of triangle t at once, one family per lane (u and v as sums of +-x, +-y, +-z
+/// with the absent terms -0, which leaves every value as it is). Calls hit(F, U, V, side, l0,
+/// l1, l2, s) for every line of family F that pierces t, per family in the order of
+/// rasterise<F> (V ascending, then U ascending). Returns the families (bit F) left to
+/// rasterise<F> (their hits are not reported here).
+template <class HitFn>
+[[gnu::always_inline]] inline unsigned rasterise8(const Tri& t, raster_impl::Lanes8Out& o,
+                                                  HitFn&& hit) {
+  using raster_impl::kLanes8;
+  const __m512d nz = _mm512_set1_pd(-0.0);
+  __m512d u[3], v[3], sv[3];
+  for (int i = 0; i < 3; ++i) {
+    const __m512d X = _mm512_set1_pd(t.x[i]), Y = _mm512_set1_pd(t.y[i]),
+                  Z = _mm512_set1_pd(t.z[i]);
+    auto comb = [&](const double(*c)[8], const unsigned char* msk) {
+      __m512d r = _mm512_mask_mul_pd(nz, msk[0], _mm512_load_pd(c[0]), X);
+      r = _mm512_add_pd(r, _mm512_mask_mul_pd(nz, msk[1], _mm512_load_pd(c[1]), Y));
+      return _mm512_add_pd(r, _mm512_mask_mul_pd(nz, msk[2], _mm512_load_pd(c[2]), Z));
+    };
+    u[i] = comb(kLanes8.a, kLanes8.am);
+    v[i] = comb(kLanes8.b, kLanes8.bm);
+    // s = e.p, e a unit axis: the coordinate itself
+    sv[i] = _mm512_mask_blend_pd(kLanes8.em[2], _mm512_mask_blend_pd(kLanes8.em[1], X, Y), Z);
+  }
+  const __mmask8 neg[3] = {__mmask8(t.id[2] < t.id[1] ? 0xff : 0),
+                           __mmask8(t.id[0] < t.id[2] ? 0xff : 0),
+                           __mmask8(t.id[1] < t.id[0] ? 0xff : 0)};
+  raster_impl::lanes8(u, v, sv, neg, 0xff, o);
+  for (int b = 0; b < o.nb; ++b) {
+    const auto& c = o.buf[b];
+    for (unsigned k = c.hits & o.keep; k; k &= k - 1) {
       const int l = __builtin_ctz(k);
-      hit(l, U0a[l] + c.i, V0a[l] + c.j, (c.pos >> l & 1) ? 1 : -1, c.l0[l], c.l1[l], c.l2[l],
+      hit(l, o.U0[l] + c.i, o.V0[l] + c.j, (c.pos >> l & 1) ? 1 : -1, c.l0[l], c.l1[l], c.l2[l],
           c.s[l]);
     }
   }
-  return unsigned(big) | (unsigned(zero) & unsigned(lanes));
+  return o.rest;
+}
+
+/// Family 8 (d = (0,1,-1): u = x, v = -y - z, s = y) of up to 8 triangles t[0..n) at once, one
+/// triangle per lane. Calls hit(l, U, V, side, l0, l1, l2, s) for the hits of triangle l, the
+/// triangles in order, each in the order of rasterise<8>, and rest(l) in its place for a
+/// triangle left to rasterise<8>.
+template <class HitFn, class RestFn>
+[[gnu::always_inline]] inline void
+rasterise_f8(const Tri* const* t, int n, raster_impl::Lanes8Out& o, HitFn&& hit, RestFn&& rest) {
+  static_assert(kFamilies[8].a[0] == 1 && kFamilies[8].a[1] == 0 && kFamilies[8].a[2] == 0 &&
+                    kFamilies[8].b[0] == 0 && kFamilies[8].b[1] == -1 && kFamilies[8].b[2] == -1 &&
+                    kFamilies[8].e[1] == 1,
+                "family 8 is u = x, v = -y - z, s = y");
+  alignas(64) double c[9][8] = {};
+  unsigned char ng[3] = {0, 0, 0};
+  for (int l = 0; l < n; ++l) {
+    for (int i = 0; i < 3; ++i) {
+      c[i][l] = t[l]->x[i];
+      c[3 + i][l] = t[l]->y[i];
+      c[6 + i][l] = t[l]->z[i];
+    }
+    const std::int32_t* id = t[l]->id;
+    ng[0] |= (id[2] < id[1] ? 1 : 0) << l;
+    ng[1] |= (id[0] < id[2] ? 1 : 0) << l;
+    ng[2] |= (id[1] < id[0] ? 1 : 0) << l;
+  }
+  const __m512d nz = _mm512_set1_pd(-0.0);
+  __m512d u[3], v[3], sv[3];
+  for (int i = 0; i < 3; ++i) {
+    u[i] = _mm512_load_pd(c[i]);
+    sv[i] = _mm512_load_pd(c[3 + i]);
+    // rasterise<8>: r = -y; r = r - z
+    v[i] = _mm512_sub_pd(_mm512_xor_pd(sv[i], nz), _mm512_load_pd(c[6 + i]));
+  }
+  const __mmask8 neg[3] = {ng[0], ng[1], ng[2]};
+  raster_impl::lanes8(u, v, sv, neg, __mmask8((1u << n) - 1), o);
+  for (int l = 0; l < n; ++l) {
+    if (o.rest >> l & 1) {
+      rest(l);
+      continue;
+    }
+    if (!(o.keep >> l & 1)) continue;
+    for (int b = 0; b < o.nb; ++b) {
+      const auto& cb = o.buf[b];
+      if (cb.hits >> l & 1)
+        hit(l, o.U0[l] + cb.i, o.V0[l] + cb.j, (cb.pos >> l & 1) ? 1 : -1, cb.l0[l], cb.l1[l],
+            cb.l2[l], cb.s[l]);
+    }
+  }
 }
 #endif
 
