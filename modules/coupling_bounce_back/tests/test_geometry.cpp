@@ -459,20 +459,21 @@ TEST_CASE("static-body shortcuts give the links and cells of a full recomputatio
 
 TEST_CASE("static link cache behind a moving body gives the links of a full recomputation") {
   // The static plate after a moving shell: the plate's links are replayed from its cache while
-  // no covered or uncovered cell and no link of the shell lies on its crossings; the shell
-  // sinks into the plate and comes out again. Every update is compared with a fresh coupling.
+  // no covered or uncovered cell and no link of the shell lies on its crossings (the shell
+  // starts 3.5 dx above it); the shell sinks into the plate and comes out again. Every update is
+  // compared with a fresh coupling.
   for (int threads : {1, 2}) {
     Setup a(28, 26, 24, BounceBackParams{.max_wall_mach = 1.5});
-    auto sph =
-        std::make_unique<RigidSphere>("shell", std::array<double, 3>{13.2, 12.9, 9.1}, 6.1, 3, 4.1);
+    auto sph = std::make_unique<RigidSphere>("shell", std::array<double, 3>{13.2, 12.9, 12.1}, 6.1,
+                                             3, 4.1);
     RigidSphere* p = sph.get();
     p->mode = RigidSphere::Mode::prescribed;
-    p->V = {0.1, -0.05, -0.2};
+    p->V = {0.1, -0.05, -0.25};
     a.bodies.push_back(std::move(sph));
     a.bodies.push_back(std::make_unique<Plate>("plate", 29, 27, 2.5));
     a.bind();
-    for (int k = 0; k < 24; ++k) {
-      if (k == 12) p->V = {0.1, -0.05, 0.2};
+    for (int k = 0; k < 32; ++k) {
+      if (k == 16) p->V = {0.1, -0.05, 0.25};
       const StepInfo st{k, 1.0, threads};
       a.cpl.update_geometry(st, a.links);
       GeomFluid fresh_fluid(28, 26, 24);
