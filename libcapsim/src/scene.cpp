@@ -4,6 +4,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "yaml_util.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -90,22 +92,8 @@ namespace {
 const std::vector<std::string> kTopLevel = {"run",    "units",    "output",  "fluid",
                                             "bodies", "coupling", "adhesion"};
 
-std::string describe(const YAML::Node& n) {
-  switch (n.Type()) {
-  case YAML::NodeType::Scalar: return "'" + n.Scalar() + "'";
-  case YAML::NodeType::Sequence: return "(a list)";
-  case YAML::NodeType::Map: return "(a mapping)";
-  case YAML::NodeType::Null: return "(empty)";
-  default: return "(undefined)";
-  }
-}
-
-std::string suggest_in(const std::string& key, const std::vector<std::string>& keys) {
-  Schema s;
-  for (const auto& k : keys)
-    s.text(k, "", "");
-  return s.suggest(key);
-}
+using detail::describe;
+using detail::suggest_in;
 
 [[noreturn]] void unknown_key(const std::string& path, const std::string& key,
                               const std::vector<std::string>& valid) {

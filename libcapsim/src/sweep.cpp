@@ -9,6 +9,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "yaml_util.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -41,22 +43,8 @@ std::string join(const std::vector<std::string>& v, const std::string& sep) {
   return s;
 }
 
-std::string describe(const YAML::Node& n) {
-  switch (n.Type()) {
-  case YAML::NodeType::Scalar: return "'" + n.Scalar() + "'";
-  case YAML::NodeType::Sequence: return "(a list)";
-  case YAML::NodeType::Map: return "(a mapping)";
-  case YAML::NodeType::Null: return "(empty)";
-  default: return "(undefined)";
-  }
-}
-
-std::string suggest_in(const std::string& key, const std::vector<std::string>& keys) {
-  Schema s;
-  for (const auto& k : keys)
-    s.text(k, "", "");
-  return s.suggest(key);
-}
+using detail::describe;
+using detail::suggest_in;
 
 /// Keys of a mapping in the order written; duplicates and non-scalar keys refused.
 std::vector<std::string> map_keys(const YAML::Node& n, const std::string& path) {
