@@ -136,6 +136,10 @@ std::string OutputWriter::checkpoint_bytes(const Scheduler& s) {
   w.put("pvd_times", times);
   w.put("pvd_parts", as_bytes(parts));
   w.put("pvd_files", as_bytes(files));
+  std::string cols;
+  for (const auto& c : columns_)
+    cols += c + '\n';
+  w.put("timeseries_columns", as_bytes(cols));
   return encode_checkpoint(scene_, s.completed_steps(), w.bytes());
 }
 
@@ -172,6 +176,8 @@ void OutputWriter::restore_bytes(Scheduler& s, std::string_view bytes, const std
   r.get_resize("pvd_times", times, std::size_t(1) << 24);
   r.get_resize("pvd_parts", parts, std::size_t(1) << 30);
   r.get_resize("pvd_files", files, std::size_t(1) << 30);
+  std::vector<std::uint8_t> cols;
+  r.get_resize("timeseries_columns", cols, std::size_t(1) << 24);
   r.expect_end();
   // Cut the appended files back to their length at the checkpoint.
   auto cut = [&](const std::string& f, std::uint64_t n) {
@@ -202,11 +208,13 @@ void OutputWriter::restore_bytes(Scheduler& s, std::string_view bytes, const std
       r.fail("the snapshot index lists fewer names than times");
     pvd_.add(t, part, f);
   }
-  // The columns of the continued timeseries are those of the header already in the file.
-  if (ts_bytes > 0) {
-    observe_all(sys, s.completed_steps(), obs_);
-    columns_ = obs_.names();
-  }
+  // The columns of the continued timeseries: those of the header already in the file. (Not
+  // from observe(): a module may count "per interval" in it, and an extra call would move
+  // its interval boundary.)
+  columns_.clear();
+  std::istringstream cs(from_bytes(cols));
+  for (std::string c; std::getline(cs, c);)
+    columns_.push_back(c);
 }
 
 void OutputWriter::write_failure(const Scheduler& s, const std::string& what) {

@@ -43,6 +43,8 @@ public:
   /// Interaction energy of the current configuration [m dx^2/dt^2].
   virtual double energy() const = 0;
   virtual void report(GroupReport& report, const Units& units) const = 0;
+  /// Called once per timeseries row and once for summary.json; a model that reports counts
+  /// "per output interval" may close its interval here (bell does), so nothing else calls it.
   virtual void observe(Observables& out) const = 0;
   virtual std::size_t memory_bytes() const = 0;
   /// Moves the events recorded since the last call into `out` (sets stream and columns,
