@@ -3,7 +3,7 @@
 
 For one scene:
   1. reference: an uninterrupted run of --steps steps;
-  2. split: --steps/2 steps, then `capsim run --restart` to the end with another thread count;
+  2. split: --steps/2 + 7 steps (between output rows), then `capsim run --restart` to the end with another thread count;
   3. signal: SIGTERM during a run -> exit code 5 and a checkpoint; restart to the end;
   4. kill: SIGKILL at random moments, --kills times in a row, each time restarting from the
      last checkpoint on disk (or from scratch if none was written yet), until a run completes.
@@ -81,15 +81,16 @@ def main():
         raise SystemExit(f"reference run failed ({p.returncode}): {p.stderr}")
     print(f"reference: {n} steps in {wall:.2f} s")
 
-    # 2. split in the middle, continue with 2 threads
-    p = run(base + ["--out", w("split"), "--steps", str(n // 2)])
+    # 2. split between two output rows (not a multiple of any interval), continue with 2 threads
+    half = n // 2 + 7
+    p = run(base + ["--out", w("split"), "--steps", str(half)])
     q = run([d, "run", "--restart", w("split"), "--quiet", "--steps", str(n), "--threads", "2"])
     if p.returncode or q.returncode:
         print(f"split: runs failed ({p.returncode}, {q.returncode}): {p.stderr}{q.stderr}")
         ok = False
     else:
         good = compare(d, w("ref"), w("split"), "split")
-        print(f"split at {n // 2}, restart with 2 threads: {'identical' if good else 'DIFFERENT'}")
+        print(f"split at {half}, restart with 2 threads: {'identical' if good else 'DIFFERENT'}")
         ok &= good
 
     # 3. SIGTERM
