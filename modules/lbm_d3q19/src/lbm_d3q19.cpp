@@ -409,8 +409,7 @@ std::size_t LbmD3Q19::memory_estimate(const LbmD3Q19Params& p) {
 
 LbmD3Q19::LbmD3Q19(const LbmD3Q19Params& params)
     : params_((validate(params), params)), nx_(params.nx), ny_(params.ny), nz_(params.nz),
-      px_(params.nx + 2), py_(params.ny + 2),
-      block_(padded_block(params.nx, params.ny, params.nz)),
+      px_(params.nx + 2), py_(params.ny + 2), block_(padded_block(params.nx, params.ny, params.nz)),
       z_periodic_(!params.bottom_wall && !params.top_wall) {
   const std::size_t cells = std::size_t(nx_) * std::size_t(ny_) * std::size_t(nz_);
   double rest[Q];
