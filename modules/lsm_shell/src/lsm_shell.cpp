@@ -243,7 +243,7 @@ std::size_t lsm_shell_memory_estimate(const ShellParams& p) {
 // The body
 
 LsmShell::LsmShell(std::string name, const ShellParams& p, std::string key_path)
-    : ElasticBody(std::move(name)), p_(p), key_path_(std::move(key_path)) {
+    : SpringBody(std::move(name)), p_(p), key_path_(std::move(key_path)) {
   const Icosphere ico = make_icosphere(p_.subdivisions);
   per_layer_ = ico.vertices.size();
   const std::size_t L = std::size_t(p_.layers);
@@ -295,46 +295,11 @@ LsmShell::LsmShell(std::string name, const ShellParams& p, std::string key_path)
   for (std::size_t i = 0; i < per_layer_; ++i)
     adhesive_[i] = std::int32_t(i);
 
-  work_.resize(nodes_.size());
-  omega_gershgorin_ = std::sqrt(net_.gershgorin() / p_.integrator.mass);
-  omega_lanczos_ = solid::estimate_omega_max(
-      nodes_, p_.integrator.mass,
-      [this](const double* x, const double* y, const double* z, double* fx, double* fy,
-             double* fz) { net_.forces(x, y, z, fx, fy, fz, 1); });
+  prepare_integrator(net_.gershgorin());
 }
 
 void LsmShell::set_integrator(const solid::Settings& s) {
-  CAPSIM_CHECK(s.substeps >= 1 && s.mass > 0, "invalid integrator settings");
-  const bool mass_changed = s.mass != p_.integrator.mass;
-  p_.integrator = s;
-  work_.verlet_force_valid = false;
-  if (mass_changed) {
-    omega_gershgorin_ = std::sqrt(net_.gershgorin() / s.mass);
-    omega_lanczos_ = solid::estimate_omega_max(
-        nodes_, s.mass,
-        [this](const double* x, const double* y, const double* z, double* fx, double* fy,
-               double* fz) { net_.forces(x, y, z, fx, fy, fz, 1); });
-  }
-}
-
-solid::Stability LsmShell::stability(double dt) const {
-  return solid::assess(omega_lanczos_, omega_gershgorin_, dt, p_.integrator, p_.k);
-}
-
-void LsmShell::check_stability(double dt) const {
-  last_dt_ = dt;
-  const std::string key = key_path_.empty() ? name() + ".k" : key_path_ + ".k";
-  solid::require_stable(stability(dt), name(), key, p_.k, p_.integrator);
-}
-
-void LsmShell::advance(const StepInfo& step) {
-  solid::Settings s = p_.integrator;
-  s.threads = std::max(1, step.threads);
-  const int threads = s.threads;
-  solid::advance(nodes_, work_, step.dt, s,
-                 [this, threads](const double* x, const double* y, const double* z, double* fx,
-                                 double* fy,
-                                 double* fz) { net_.forces(x, y, z, fx, fy, fz, threads); });
+  change_integrator(p_.integrator, s, net_.gershgorin());
 }
 
 double LsmShell::elastic_energy() const {
@@ -352,18 +317,7 @@ void LsmShell::report(GroupReport& r, const Units& units) const {
                    units.pressure_Pa(E)));
   r.ok(n + "nodes", double(nodes_.size()),
        fmt::format("{} layers x {} nodes", p_.layers, per_layer_));
-  const solid::Stability st = stability(last_dt_);
-  const std::string meaning =
-      fmt::format("omega_max*dt/substeps ({}; Lanczos {:.4g}, Gershgorin bound {:.4g} 1/dt; "
-                  "limit {:.3g})",
-                  solid::to_string(p_.integrator.method), omega_lanczos_, omega_gershgorin_,
-                  solid::stability_limit(p_.integrator.method));
-  if (st.omega_h > 0.5 * st.limit)
-    r.warn(n + "omega_max*dt", st.omega_h, meaning,
-           fmt::format("above half the stable limit: use substeps >= {} for accuracy",
-                       2 * st.substeps_needed));
-  else
-    r.ok(n + "omega_max*dt", st.omega_h, meaning);
+  report_stability(r);
 }
 
 void LsmShell::observe(Observables& out) const {
@@ -415,7 +369,7 @@ void LsmShell::observe(Observables& out) const {
 }
 
 std::size_t LsmShell::memory_bytes() const {
-  std::size_t b = nodes_.memory_bytes() + net_.memory_bytes() + work_.memory_bytes() +
+  std::size_t b = nodes_.memory_bytes() + net_.memory_bytes() + integrator_memory_bytes() +
                   adhesive_.size() * sizeof(std::int32_t);
   for (const Surface& s : surfaces_)
     b += s.faces.size() * sizeof(std::int32_t);

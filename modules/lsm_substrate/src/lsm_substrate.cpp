@@ -75,7 +75,7 @@ std::size_t lsm_substrate_memory_estimate(const SubstrateParams& p) {
 // The body
 
 LsmSubstrate::LsmSubstrate(std::string name, const SubstrateParams& p, std::string key_path)
-    : ElasticBody(std::move(name)), p_(p), key_path_(std::move(key_path)) {
+    : SpringBody(std::move(name)), p_(p), key_path_(std::move(key_path)) {
   CAPSIM_CHECK(p_.nx >= 2 && p_.ny >= 2 && p_.nz >= 2, "substrate needs at least 2 nodes per axis");
   auto counts = [](int n) {
     std::vector<double> c(static_cast<std::size_t>(n));
@@ -115,26 +115,11 @@ LsmSubstrate::LsmSubstrate(std::string name, const SubstrateParams& p, std::stri
       for (int i = 0; i < p_.nx; ++i)
         adhesive_.push_back(std::int32_t(index(i, j, kt)));
   }
-  work_.resize(nodes_.size());
-  omega_gershgorin_ = std::sqrt(gershgorin() / p_.integrator.mass);
-  omega_lanczos_ = solid::estimate_omega_max(
-      nodes_, p_.integrator.mass,
-      [this](const double* x, const double* y, const double* z, double* fx, double* fy,
-             double* fz) { internal_forces(x, y, z, fx, fy, fz, 1); });
+  prepare_integrator(gershgorin());
 }
 
 void LsmSubstrate::set_integrator(const solid::Settings& s) {
-  CAPSIM_CHECK(s.substeps >= 1 && s.mass > 0, "invalid integrator settings");
-  const bool mass_changed = s.mass != p_.integrator.mass;
-  p_.integrator = s;
-  work_.verlet_force_valid = false;
-  if (mass_changed) {
-    omega_gershgorin_ = std::sqrt(gershgorin() / s.mass);
-    omega_lanczos_ = solid::estimate_omega_max(
-        nodes_, s.mass,
-        [this](const double* x, const double* y, const double* z, double* fx, double* fy,
-               double* fz) { internal_forces(x, y, z, fx, fy, fz, 1); });
-  }
+  change_integrator(p_.integrator, s, gershgorin());
 }
 
 double LsmSubstrate::bond_stiffness(int i, int j, int k, int d) const {
@@ -333,26 +318,6 @@ double LsmSubstrate::elastic_energy() const {
   return e;
 }
 
-solid::Stability LsmSubstrate::stability(double dt) const {
-  return solid::assess(omega_lanczos_, omega_gershgorin_, dt, p_.integrator, p_.k);
-}
-
-void LsmSubstrate::check_stability(double dt) const {
-  last_dt_ = dt;
-  const std::string key = key_path_.empty() ? name() + ".k" : key_path_ + ".k";
-  solid::require_stable(stability(dt), name(), key, p_.k, p_.integrator);
-}
-
-void LsmSubstrate::advance(const StepInfo& step) {
-  solid::Settings s = p_.integrator;
-  s.threads = std::max(1, step.threads);
-  const int threads = s.threads;
-  solid::advance(nodes_, work_, step.dt, s,
-                 [this, threads](const double* x, const double* y, const double* z, double* fx,
-                                 double* fy,
-                                 double* fz) { internal_forces(x, y, z, fx, fy, fz, threads); });
-}
-
 void LsmSubstrate::report(GroupReport& r, const Units& units) const {
   const std::string n = name() + ".";
   const double E = young_modulus();
@@ -363,18 +328,7 @@ void LsmSubstrate::report(GroupReport& r, const Units& units) const {
                    p_.springs == SpringCounting::PerCell ? "per_cell" : "paper"));
   r.ok(n + "nodes", double(nodes_.size()),
        fmt::format("{} x {} x {} lattice, spacing {} dx", p_.nx, p_.ny, p_.nz, p_.spacing));
-  const solid::Stability st = stability(last_dt_);
-  const std::string meaning =
-      fmt::format("omega_max*dt/substeps ({}; Lanczos {:.4g}, Gershgorin bound {:.4g} 1/dt; "
-                  "limit {:.3g})",
-                  solid::to_string(p_.integrator.method), omega_lanczos_, omega_gershgorin_,
-                  solid::stability_limit(p_.integrator.method));
-  if (st.omega_h > 0.5 * st.limit)
-    r.warn(n + "omega_max*dt", st.omega_h, meaning,
-           fmt::format("above half the stable limit: use substeps >= {} for accuracy",
-                       2 * st.substeps_needed));
-  else
-    r.ok(n + "omega_max*dt", st.omega_h, meaning);
+  report_stability(r);
 }
 
 void LsmSubstrate::observe(Observables& out) const {
@@ -397,7 +351,7 @@ void LsmSubstrate::observe(Observables& out) const {
 }
 
 std::size_t LsmSubstrate::memory_bytes() const {
-  std::size_t b = nodes_.memory_bytes() + work_.memory_bytes() +
+  std::size_t b = nodes_.memory_bytes() + integrator_memory_bytes() +
                   adhesive_.size() * sizeof(std::int32_t) +
                   (cx_.size() + cy_.size() + cz_.size() + ones_.size()) * sizeof(double);
   for (const Surface& s : surfaces_)

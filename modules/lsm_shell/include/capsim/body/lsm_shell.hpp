@@ -42,6 +42,7 @@
 #include <capsim/core/params.hpp>
 #include <capsim/interfaces/elastic_body.hpp>
 #include <capsim/solid/integrator.hpp>
+#include <capsim/solid/spring_body.hpp>
 
 #include <array>
 #include <cstddef>
@@ -115,7 +116,7 @@ ShellParams lsm_shell_params(const ParamSet& p, const std::string& path = "");
 /// Bytes an instance allocates (nodes, springs, CSR, integrator workspace, surfaces).
 std::size_t lsm_shell_memory_estimate(const ShellParams& p);
 
-class LsmShell final : public ElasticBody {
+class LsmShell final : public solid::SpringBody {
 public:
   /// key_path: the scene path of this body ("bodies[0]"), for error messages.
   LsmShell(std::string name, const ShellParams& p, std::string key_path = "");
@@ -123,11 +124,6 @@ public:
   std::string_view model() const override { return "lsm_shell"; }
   std::span<const Surface> surfaces() const override { return surfaces_; }
   std::span<const std::int32_t> adhesive_nodes() const override { return adhesive_; }
-  double node_mass() const override { return p_.integrator.mass; }
-  void check_stability(double dt) const override;
-  void advance(const StepInfo& step) override;
-  /// After a checkpoint restore: the Verlet force cache refers to the old positions.
-  void on_state_loaded() override { work_.verlet_force_valid = false; }
   double elastic_energy() const override;
   void report(GroupReport& report, const Units& units) const override;
   void observe(Observables& out) const override;
@@ -138,29 +134,28 @@ public:
   std::size_t nodes_per_layer() const { return per_layer_; }
   double mean_spring_length() const { return l_cap_; }
   double young_modulus() const { return 2.5 * p_.k / l_cap_; } ///< E_cap = 5k/(2 l_cap)
-  /// omega_max estimate (Lanczos) and Gershgorin bound [1/dt].
-  double omega_max() const { return omega_lanczos_; }
-  double omega_bound() const { return omega_gershgorin_; }
-  solid::Stability stability(double dt) const;
-  /// Internal force at arbitrary positions (for tests and tools).
+  /// Internal force at arbitrary positions (overwrites f).
   void internal_forces(const double* x, const double* y, const double* z, double* fx, double* fy,
-                       double* fz, int threads = 1) const {
+                       double* fz, int threads = 1) const override {
     net_.forces(x, y, z, fx, fy, fz, threads);
   }
   /// Sets the integrator settings (method, sub-steps, damping) after construction.
   void set_integrator(const solid::Settings& s);
 
 private:
+  const solid::Settings& integrator_settings() const override { return p_.integrator; }
+  double stiffness() const override { return p_.k; }
+  std::string stiffness_key() const override {
+    return key_path_.empty() ? name() + ".k" : key_path_ + ".k";
+  }
+
   ShellParams p_;
   std::string key_path_;
   std::size_t per_layer_ = 0;
   SpringNetwork net_;
   std::vector<Surface> surfaces_;
   std::vector<std::int32_t> adhesive_;
-  solid::Workspace work_;
   double l_cap_ = 0;
-  double omega_lanczos_ = 0, omega_gershgorin_ = 0;
-  mutable double last_dt_ = 1.0;
 };
 
 } // namespace capsim::body

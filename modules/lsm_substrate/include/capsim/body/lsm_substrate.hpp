@@ -49,6 +49,7 @@
 #include <capsim/core/params.hpp>
 #include <capsim/interfaces/elastic_body.hpp>
 #include <capsim/solid/integrator.hpp>
+#include <capsim/solid/spring_body.hpp>
 
 #include <array>
 #include <cstddef>
@@ -96,18 +97,13 @@ inline constexpr std::array<StencilDirection, 9> kStencil{{{1, 0, 0, true},
                                                            {0, 1, 1, false},
                                                            {0, -1, 1, false}}};
 
-class LsmSubstrate final : public ElasticBody {
+class LsmSubstrate final : public solid::SpringBody {
 public:
   LsmSubstrate(std::string name, const SubstrateParams& p, std::string key_path = "");
 
   std::string_view model() const override { return "lsm_substrate"; }
   std::span<const Surface> surfaces() const override { return surfaces_; }
   std::span<const std::int32_t> adhesive_nodes() const override { return adhesive_; }
-  double node_mass() const override { return p_.integrator.mass; }
-  void check_stability(double dt) const override;
-  void advance(const StepInfo& step) override;
-  /// After a checkpoint restore: the Verlet force cache refers to the old positions.
-  void on_state_loaded() override { work_.verlet_force_valid = false; }
   double elastic_energy() const override;
   void report(GroupReport& report, const Units& units) const override;
   void observe(Observables& out) const override;
@@ -122,15 +118,17 @@ public:
   double bond_stiffness(int i, int j, int k, int d) const;
   std::size_t bond_count() const;
   double young_modulus() const { return 2.5 * p_.k / p_.spacing; } ///< E_sub = 5k/(2a)
-  double omega_max() const { return omega_lanczos_; }
-  double omega_bound() const { return omega_gershgorin_; }
-  solid::Stability stability(double dt) const;
   /// Internal force at arbitrary positions (overwrites f).
   void internal_forces(const double* x, const double* y, const double* z, double* fx, double* fy,
-                       double* fz, int threads = 1) const;
+                       double* fz, int threads = 1) const override;
   void set_integrator(const solid::Settings& s);
 
 private:
+  const solid::Settings& integrator_settings() const override { return p_.integrator; }
+  double stiffness() const override { return p_.k; }
+  std::string stiffness_key() const override {
+    return key_path_.empty() ? name() + ".k" : key_path_ + ".k";
+  }
   void forces_plane(int k, const double* x, const double* y, const double* z, double* fx,
                     double* fy, double* fz) const;
   double gershgorin() const;
@@ -141,9 +139,6 @@ private:
   std::vector<double> ones_;         ///< multiplier 1 for the stencil rows
   std::vector<Surface> surfaces_;
   std::vector<std::int32_t> adhesive_;
-  solid::Workspace work_;
-  double omega_lanczos_ = 0, omega_gershgorin_ = 0;
-  mutable double last_dt_ = 1.0;
 };
 
 } // namespace capsim::body
