@@ -450,13 +450,120 @@ struct BreathingResult {
   int periods = 0;
   double seconds = 0;
 };
+/// Mean distance of the outer layer (the first np nodes) from the centre of mass of all nodes.
+inline double outer_mean_radius(const NodeSet& nd, std::size_t np) {
+  const std::size_t N = nd.size();
+  double c[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < N; ++i)
+    c[0] += nd.x[i], c[1] += nd.y[i], c[2] += nd.z[i];
+  for (double& a : c)
+    a /= double(N);
+  double rm = 0;
+  for (std::size_t i = 0; i < np; ++i)
+    rm += std::hypot(nd.x[i] - c[0], nd.y[i] - c[1], nd.z[i] - c[2]);
+  return rm / double(np);
+}
+/// The fit of run_breathing: frequency from the mean spacing of the upward crossings of
+/// r - mean(r) (mean over the last 3/4, close to the equilibrium), log decrement per period
+/// from the first and last maxima.
+inline BreathingResult breathing_fit(const std::vector<double>& r) {
+  BreathingResult b;
+  double mean = 0;
+  const std::size_t h = r.size() / 4;
+  for (std::size_t i = h; i < r.size(); ++i)
+    mean += r[i];
+  mean /= double(r.size() - h);
+  std::vector<double> up, peaks;
+  for (std::size_t i = 1; i < r.size(); ++i) {
+    const double a = r[i - 1] - mean, bb = r[i] - mean;
+    if (a < 0 && bb >= 0) up.push_back(double(i - 1) + a / (a - bb));
+    if (i + 1 < r.size() && r[i] > r[i - 1] && r[i] >= r[i + 1] && !up.empty())
+      peaks.push_back(r[i] - mean);
+  }
+  b.periods = int(up.size()) - 1;
+  if (up.size() >= 2) b.omega = 2 * std::numbers::pi * (up.size() - 1) / (up.back() - up.front());
+  if (peaks.size() >= 2 && peaks.front() > 0 && peaks.back() > 0)
+    b.decrement = std::log(peaks.front() / peaks.back()) / double(peaks.size() - 1);
+  return b;
+}
+/// Damped-sinusoid fit of the first `window` samples of r(t) (the ring-down right after the
+/// release): r = c0 + e^(-gamma t) (a cos omega t + b sin omega t), least squares; (c0, a, b)
+/// linear for given (omega, gamma), which are found on a grid refined three times around the
+/// best point. Returns omega and the log decrement per period 2 pi gamma / omega.
+struct Ringdown {
+  double omega = 0, gamma = 0, decrement = 0, rms = 0; ///< rms: residual / initial amplitude
+};
+inline Ringdown ringdown_fit(const std::vector<double>& r, std::size_t window) {
+  const std::size_t n = std::min(window, r.size());
+  auto residual = [&](double om, double ga, double* rms_out) {
+    double A[3][3] = {}, y[3] = {}, yy = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double t = double(i + 1), e = std::exp(-ga * t);
+      const double phi[3] = {1.0, e * std::cos(om * t), e * std::sin(om * t)};
+      for (int p = 0; p < 3; ++p) {
+        y[p] += phi[p] * r[i];
+        for (int q = 0; q < 3; ++q)
+          A[p][q] += phi[p] * phi[q];
+      }
+      yy += r[i] * r[i];
+    }
+    // Cramer's rule (3x3, well conditioned for om > 0)
+    auto det3 = [](const double m[3][3]) {
+      return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+             m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+             m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    };
+    const double d = det3(A);
+    double x[3];
+    for (int c = 0; c < 3; ++c) {
+      double M[3][3];
+      for (int p = 0; p < 3; ++p)
+        for (int q = 0; q < 3; ++q)
+          M[p][q] = q == c ? y[p] : A[p][q];
+      x[c] = det3(M) / d;
+    }
+    const double res = yy - (x[0] * y[0] + x[1] * y[1] + x[2] * y[2]); // normal equations
+    if (rms_out) *rms_out = std::sqrt(std::max(res, 0.0) / double(n)) / std::hypot(x[1], x[2]);
+    return res;
+  };
+  double om0 = 0.05, om1 = 0.8, ga0 = 0.0, ga1 = 0.2, best_om = 0, best_ga = 0;
+  for (int level = 0; level < 4; ++level) {
+    double best = 1e300;
+    const int m = 40;
+    for (int i = 0; i <= m; ++i)
+      for (int j = 0; j <= m; ++j) {
+        const double om = om0 + (om1 - om0) * i / m, ga = ga0 + (ga1 - ga0) * j / m;
+        const double e = residual(om, ga, nullptr);
+        if (e < best) best = e, best_om = om, best_ga = ga;
+      }
+    const double dom = 2 * (om1 - om0) / m, dga = 2 * (ga1 - ga0) / m;
+    om0 = std::max(1e-3, best_om - dom), om1 = best_om + dom;
+    ga0 = std::max(0.0, best_ga - dga), ga1 = best_ga + dga;
+  }
+  Ringdown f;
+  f.omega = best_om;
+  f.gamma = best_ga;
+  f.decrement = 2 * std::numbers::pi * best_ga / best_om;
+  residual(best_om, best_ga, &f.rms);
+  return f;
+}
+/// Largest |a(t) - b(t)| over the first `window` samples, relative to `scale` (the two runs
+/// start from the same shell, so r(t) is compared directly, no mean removed).
+inline double trace_deviation(const std::vector<double>& a, const std::vector<double>& b,
+                              std::size_t window, double scale) {
+  double d = 0;
+  for (std::size_t i = 0; i < std::min({window, a.size(), b.size()}); ++i)
+    d = std::max(d, std::abs(a[i] - b[i]));
+  return d / scale;
+}
 /// Shell (3 layers, spacing 1.5) expanded radially by eps (all nodes scaled about the centre),
 /// released at rest; r(t) = mean distance of the outer layer from the centre of mass. fluid:
 /// in a fully periodic n^3 D3Q19 box (fluid inside and outside, initially at rest), else in
 /// vacuum. Frequency from the mean spacing of the upward crossings of r - mean(r), log decrement
 /// from successive maxima.
 inline BreathingResult run_breathing(bool fluid, int n, double R, int sub, double k, double mass,
-                                     double eps, std::int64_t steps) {
+                                     double eps, std::int64_t steps,
+                                     std::vector<double>* trace = nullptr) {
   const auto t0 = std::chrono::steady_clock::now();
   body::ShellParams sp;
   sp.center = {0.5 * (n - 1) + 0.013, 0.5 * (n - 1) - 0.021, 0.5 * (n - 1) + 0.007};
@@ -490,33 +597,260 @@ inline BreathingResult run_breathing(bool fluid, int n, double R, int sub, doubl
       std::fill(nd.fz.begin(), nd.fz.end(), 0.0);
       sh->advance(StepInfo{t, 1.0, 1});
     }
-    double c[3] = {0, 0, 0};
-    for (std::size_t i = 0; i < N; ++i)
-      c[0] += nd.x[i], c[1] += nd.y[i], c[2] += nd.z[i];
-    for (double& a : c)
-      a /= double(N);
-    double rm = 0;
-    for (std::size_t i = 0; i < np; ++i)
-      rm += std::hypot(nd.x[i] - c[0], nd.y[i] - c[1], nd.z[i] - c[2]);
-    r.push_back(rm / double(np));
+    r.push_back(outer_mean_radius(nd, np));
   }
-  BreathingResult b;
-  double mean = 0;
-  const std::size_t h = r.size() / 4; // mean over the last 3/4 (close to the equilibrium)
-  for (std::size_t i = h; i < r.size(); ++i)
-    mean += r[i];
-  mean /= double(r.size() - h);
-  std::vector<double> up, peaks;
-  for (std::size_t i = 1; i < r.size(); ++i) {
-    const double a = r[i - 1] - mean, bb = r[i] - mean;
-    if (a < 0 && bb >= 0) up.push_back(double(i - 1) + a / (a - bb));
-    if (i + 1 < r.size() && r[i] > r[i - 1] && r[i] >= r[i + 1] && !up.empty())
-      peaks.push_back(r[i] - mean);
+  if (trace) *trace = r;
+  BreathingResult b = breathing_fit(r);
+  b.amp0 = eps * R;
+  b.total_mass = double(N) * mass;
+  b.Ri = R - 3.0;
+  b.seconds = seconds_since(t0);
+  return b;
+}
+/// What the fluid adds to the real shell in run_breathing_model, one term at a time.
+struct BreathingModelTerms {
+  /// Enclosed fluid: isothermal mass-conserving gas, p_in = c_s^2 (M_in / V_f - rho0), c_s^2 =
+  /// 1/3, V_f = V_0 + (V_in(t) - V_in(0)), V_in the volume enclosed by the inner surface.
+  bool inner_pressure = false;
+  /// V_0 = the lattice cells whose centres lie inside the inner surface at t = 0 (the enclosed
+  /// fluid as the coupling sees it), else V_0 = V_in(0), the inner polyhedron's volume.
+  bool cell_volume = false;
+  /// Kinetic energy of the enclosed fluid in uniform compression u = U r / R_f (added mass
+  /// 4 pi rho R_f^3 / 5 on the inner surface's volume mode, R_f = (3 V_0 / 4 pi)^(1/3)).
+  bool inner_added_mass = false;
+  /// Outer fluid: pulsating sphere in an unbounded compressible fluid, radiation impedance
+  /// Z = rho c (ikR)/(1 + ikR) per area on the outer surface (mean normal velocity).
+  bool outer_radiation = false;
+  /// Viscous normal stresses: bulk viscosity zeta = 2 rho nu / 3 (D3Q19 BGK) of the uniform
+  /// compression inside (-zeta dV_f/dt / V_f), shear 4 mu U / R of the flow U R^2/r^2 outside.
+  bool viscous = false;
+  /// The coupling's timing instead of forces at every RK4 stage: the force of step n from the
+  /// positions x_n and the wall velocity (v_n + v_{n-1})/2, averaged with that of step n - 1
+  /// and held fixed over the step (bounce_back with average_two_steps).
+  bool explicit_coupling = false;
+  double tau = 1.0; ///< BGK relaxation time: nu = (tau - 1/2)/3
+};
+
+/// Volume of a closed triangulated surface on its fluid-side orientation, S = (1/6) sum
+/// a.(b x c) (coordinates relative to o; for a surface facing away from its enclosed fluid, as a
+/// capsule's outer one, S = + the enclosed volume, for the inner one S = - the enclosed
+/// volume), its gradient g = dS/dx_i (overwrites g) and the surface area.
+inline double surface_volume(const Surface& s, const Vec3& o, const double* x, const double* y,
+                             const double* z, double* gx, double* gy, double* gz, double& area) {
+  double S = 0;
+  area = 0;
+  const std::size_t nf = s.face_count();
+  for (std::size_t f = 0; f < nf; ++f)
+    for (int v = 0; v < 3; ++v) {
+      const std::size_t i = std::size_t(s.faces[3 * f + std::size_t(v)]);
+      gx[i] = gy[i] = gz[i] = 0;
+    }
+  for (std::size_t f = 0; f < nf; ++f) {
+    const std::size_t ia = std::size_t(s.faces[3 * f]), ib = std::size_t(s.faces[3 * f + 1]),
+                      ic = std::size_t(s.faces[3 * f + 2]);
+    const double a[3] = {x[ia] - o[0], y[ia] - o[1], z[ia] - o[2]};
+    const double b[3] = {x[ib] - o[0], y[ib] - o[1], z[ib] - o[2]};
+    const double c[3] = {x[ic] - o[0], y[ic] - o[1], z[ic] - o[2]};
+    auto cross = [](const double* p, const double* q, double* r) {
+      r[0] = p[1] * q[2] - p[2] * q[1];
+      r[1] = p[2] * q[0] - p[0] * q[2];
+      r[2] = p[0] * q[1] - p[1] * q[0];
+    };
+    double bc[3], ca[3], ab[3];
+    cross(b, c, bc);
+    cross(c, a, ca);
+    cross(a, b, ab);
+    S += (a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2]) / 6.0;
+    gx[ia] += bc[0] / 6.0, gy[ia] += bc[1] / 6.0, gz[ia] += bc[2] / 6.0;
+    gx[ib] += ca[0] / 6.0, gy[ib] += ca[1] / 6.0, gz[ib] += ca[2] / 6.0;
+    gx[ic] += ab[0] / 6.0, gy[ic] += ab[1] / 6.0, gz[ic] += ab[2] / 6.0;
+    const double n[3] = {bc[0] + ca[0] + ab[0], bc[1] + ca[1] + ab[1], bc[2] + ca[2] + ab[2]};
+    area += 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   }
-  b.periods = int(up.size()) - 1;
-  if (up.size() >= 2) b.omega = 2 * std::numbers::pi * (up.size() - 1) / (up.back() - up.front());
-  if (peaks.size() >= 2 && peaks.front() > 0 && peaks.back() > 0)
-    b.decrement = std::log(peaks.front() / peaks.back()) / double(peaks.size() - 1);
+  return S;
+}
+
+/// Lattice points (cell centres at integer coordinates) inside a closed triangulated surface:
+/// winding number from the solid angles of its faces (Van Oosterom & Strackee 1983).
+inline std::size_t cells_inside(const Surface& s, const NodeSet& nd) {
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (const std::int32_t i : s.faces) {
+    const double p[3] = {nd.x[std::size_t(i)], nd.y[std::size_t(i)], nd.z[std::size_t(i)]};
+    for (int d = 0; d < 3; ++d)
+      lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
+  }
+  std::size_t count = 0;
+  for (int cz = int(std::ceil(lo[2])); cz <= int(std::floor(hi[2])); ++cz)
+    for (int cy = int(std::ceil(lo[1])); cy <= int(std::floor(hi[1])); ++cy)
+      for (int cx = int(std::ceil(lo[0])); cx <= int(std::floor(hi[0])); ++cx) {
+        double omega = 0;
+        for (std::size_t f = 0; f < s.face_count(); ++f) {
+          double v[3][3], len[3];
+          for (int k = 0; k < 3; ++k) {
+            const std::size_t i = std::size_t(s.faces[3 * f + std::size_t(k)]);
+            v[k][0] = nd.x[i] - cx, v[k][1] = nd.y[i] - cy, v[k][2] = nd.z[i] - cz;
+            len[k] = std::sqrt(v[k][0] * v[k][0] + v[k][1] * v[k][1] + v[k][2] * v[k][2]);
+          }
+          const double det = v[0][0] * (v[1][1] * v[2][2] - v[1][2] * v[2][1]) -
+                             v[0][1] * (v[1][0] * v[2][2] - v[1][2] * v[2][0]) +
+                             v[0][2] * (v[1][0] * v[2][1] - v[1][1] * v[2][0]);
+          auto dot = [&](int p, int q) {
+            return v[p][0] * v[q][0] + v[p][1] * v[q][1] + v[p][2] * v[q][2];
+          };
+          const double den = len[0] * len[1] * len[2] + dot(0, 1) * len[2] + dot(1, 2) * len[0] +
+                             dot(2, 0) * len[1];
+          omega += 2 * std::atan2(det, den);
+        }
+        if (std::abs(omega) > 2 * std::numbers::pi) ++count;
+      }
+  return count;
+}
+
+/// The breathing case of run_breathing (same shell, same expansion, same fit) on the real
+/// lsm_shell network integrated with its RK4 in vacuum, plus the forces the fluid terms give,
+/// evaluated at every RK4 stage (pressure p on a surface: F_i = -p dS/dx_i, the virtual work of
+/// the fluid-side volume). n: the box of run_breathing, for the same centre (same lattice
+/// cells). cells (out): the V_0 used.
+inline BreathingResult run_breathing_model(const BreathingModelTerms& t, int n, double R, int sub,
+                                           double k, double mass, double eps, std::int64_t steps,
+                                           double* v0_used = nullptr,
+                                           std::vector<double>* trace = nullptr) {
+  const auto t0 = std::chrono::steady_clock::now();
+  body::ShellParams sp;
+  sp.center = {0.5 * (n - 1) + 0.013, 0.5 * (n - 1) - 0.021, 0.5 * (n - 1) + 0.007};
+  sp.radius = R;
+  sp.subdivisions = sub;
+  sp.k = k;
+  sp.integrator.mass = mass;
+  body::LsmShell sh("capsule", sp);
+  NodeSet& nd = sh.nodes();
+  const std::size_t N = nd.size(), np = sh.nodes_per_layer();
+  for (std::size_t i = 0; i < N; ++i) {
+    nd.x[i] = sp.center[0] + (1 + eps) * (nd.x[i] - sp.center[0]);
+    nd.y[i] = sp.center[1] + (1 + eps) * (nd.y[i] - sp.center[1]);
+    nd.z[i] = sp.center[2] + (1 + eps) * (nd.z[i] - sp.center[2]);
+  }
+  const Surface* outer = nullptr;
+  const Surface* inner = nullptr;
+  for (const Surface& s : sh.surfaces())
+    (s.name == "outer" ? outer : inner) = &s;
+  const double cs2 = 1.0 / 3.0, c = std::sqrt(cs2), rho0 = 1.0;
+  const double nu = (t.tau - 0.5) / 3.0, zeta = 2.0 * rho0 * nu / 3.0;
+  std::vector<double> gi(3 * N), go(3 * N);
+  double a_in = 0, a_out = 0;
+  const double vin0 = -surface_volume(*inner, sp.center, nd.x.data(), nd.y.data(), nd.z.data(),
+                                      gi.data(), gi.data() + N, gi.data() + 2 * N, a_in);
+  const double vout0 = surface_volume(*outer, sp.center, nd.x.data(), nd.y.data(), nd.z.data(),
+                                      go.data(), go.data() + N, go.data() + 2 * N, a_out);
+  const double V0 = t.cell_volume ? double(cells_inside(*inner, nd)) : vin0;
+  if (v0_used) *v0_used = V0;
+  const double M_in = rho0 * V0;
+  const double Rf = std::cbrt(3 * V0 / (4 * std::numbers::pi));
+  const double mu_v = rho0 / (20 * std::numbers::pi * Rf); // KE = mu_v/2 (dV/dt)^2
+  const double Ro = std::cbrt(3 * vout0 / (4 * std::numbers::pi));
+  // Radiation: p = rho c (u - m), dm/dt = (c/R)(u - m) (m: the part of the normal velocity
+  // that drives the near-field mass); m is integrated with the same RK4 stages as the nodes.
+  // fluid(): adds the pressure forces at positions x, velocities v, radiation state ms to f;
+  // returns dm/dt.
+  auto fluid = [&](const double* x, const double* y, const double* z, const double* vx,
+                   const double* vy, const double* vz, double ms, double* fx, double* fy,
+                   double* fz) {
+    double area = 0;
+    const double vin = -surface_volume(*inner, sp.center, x, y, z, gi.data(), gi.data() + N,
+                                       gi.data() + 2 * N, area);
+    surface_volume(*outer, sp.center, x, y, z, go.data(), go.data() + N, go.data() + 2 * N, area);
+    double dvin = 0, dvout = 0;
+    for (std::size_t i = 0; i < N; ++i) {
+      dvin -= gi[i] * vx[i] + gi[N + i] * vy[i] + gi[2 * N + i] * vz[i];
+      dvout += go[i] * vx[i] + go[N + i] * vy[i] + go[2 * N + i] * vz[i];
+    }
+    const double vf = V0 + (vin - vin0);
+    double p_in = 0, p_out = 0;
+    if (t.inner_pressure) p_in += cs2 * (M_in / vf - rho0);
+    if (t.viscous) p_in -= zeta * dvin / vf;
+    const double u = dvout / area; // mean outward normal velocity of the outer surface
+    if (t.outer_radiation) p_out += rho0 * c * (u - ms);
+    if (t.viscous) p_out += 4 * rho0 * nu * u / Ro;
+    for (std::size_t i = 0; i < N; ++i) {
+      fx[i] -= p_in * gi[i] + p_out * go[i];
+      fy[i] -= p_in * gi[N + i] + p_out * go[N + i];
+      fz[i] -= p_in * gi[2 * N + i] + p_out * go[2 * N + i];
+    }
+    return t.outer_radiation ? (c / Ro) * (u - ms) : 0.0;
+  };
+  // Lagrangian with KE_f = mu_v/2 (dV/dt)^2, dV/dt = G.v (G = dV_in/dx = -gi, as left by the
+  // last fluid() call): the force -mu_v (d^2V/dt^2) G, d^2V/dt^2 = G.(F + f)/m solved for f.
+  auto added_mass = [&](const double* ex, const double* ey, const double* ez, double* fx,
+                        double* fy, double* fz) {
+    double gf = 0, gg = 0;
+    for (std::size_t i = 0; i < N; ++i) {
+      gf -= gi[i] * (fx[i] + ex[i]) + gi[N + i] * (fy[i] + ey[i]) + gi[2 * N + i] * (fz[i] + ez[i]);
+      gg += gi[i] * gi[i] + gi[N + i] * gi[N + i] + gi[2 * N + i] * gi[2 * N + i];
+    }
+    const double vdd = gf / mass / (1 + mu_v * gg / mass);
+    for (std::size_t i = 0; i < N; ++i) {
+      fx[i] += mu_v * vdd * gi[i];
+      fy[i] += mu_v * vdd * gi[N + i];
+      fz[i] += mu_v * vdd * gi[2 * N + i];
+    }
+  };
+  double m0 = 0, km[4] = {0, 0, 0, 0};
+  int stage = 0;
+  const double cstage[4] = {0.0, 0.5, 0.5, 1.0};
+  const double h = 1.0;
+  auto force = [&](const double* x, const double* y, const double* z, double* fx, double* fy,
+                   double* fz) {
+    sh.internal_forces(x, y, z, fx, fy, fz);
+    if (!t.explicit_coupling) {
+      const double ms = m0 + cstage[stage] * h * (stage > 0 ? km[stage - 1] : 0.0);
+      km[stage] = fluid(x, y, z, nd.vx.data(), nd.vy.data(), nd.vz.data(), ms, fx, fy, fz);
+      stage = (stage + 1) % 4;
+    } else if (t.inner_added_mass) {
+      double area = 0; // gi at the stage positions
+      surface_volume(*inner, sp.center, x, y, z, gi.data(), gi.data() + N, gi.data() + 2 * N, area);
+    }
+    if (t.inner_added_mass) added_mass(nd.fx.data(), nd.fy.data(), nd.fz.data(), fx, fy, fz);
+  };
+  solid::Workspace work;
+  work.resize(N);
+  nd.clear_forces();
+  // explicit_coupling: the coupling's timing (bounce_back.cpp, scheduler phases 2-8): the force
+  // of step n from the positions x_n and the wall velocity (v_n + v_{n-1})/2, applied as the
+  // average of steps n and n-1, held fixed over the step.
+  std::vector<double> vprev(3 * N), vbar(3 * N), fcur(3 * N), fprev(3 * N);
+  std::vector<double> r;
+  r.reserve(std::size_t(steps));
+  for (std::int64_t step = 0; step < steps; ++step) {
+    if (t.explicit_coupling) {
+      for (std::size_t i = 0; i < N; ++i) {
+        const double v[3] = {nd.vx[i], nd.vy[i], nd.vz[i]};
+        for (std::size_t a = 0; a < 3; ++a) {
+          vbar[a * N + i] = step > 0 ? 0.5 * (v[a] + vprev[a * N + i]) : v[a];
+          vprev[a * N + i] = v[a];
+        }
+      }
+      std::fill(fcur.begin(), fcur.end(), 0.0);
+      const double rate =
+          fluid(nd.x.data(), nd.y.data(), nd.z.data(), vbar.data(), vbar.data() + N,
+                vbar.data() + 2 * N, m0, fcur.data(), fcur.data() + N, fcur.data() + 2 * N);
+      if (t.outer_radiation) // exact for u held over the step: m -> u + (m - u) e^{-c h/R}
+        m0 += (1 - std::exp(-c * h / Ro)) * rate * Ro / c;
+      for (std::size_t i = 0; i < N; ++i) {
+        const double* src[3] = {fcur.data(), fcur.data() + N, fcur.data() + 2 * N};
+        const double* old[3] = {fprev.data(), fprev.data() + N, fprev.data() + 2 * N};
+        const double w = step > 0 ? 0.5 : 1.0;
+        nd.fx[i] = w * (src[0][i] + (step > 0 ? old[0][i] : 0.0));
+        nd.fy[i] = w * (src[1][i] + (step > 0 ? old[1][i] : 0.0));
+        nd.fz[i] = w * (src[2][i] + (step > 0 ? old[2][i] : 0.0));
+      }
+      std::swap(fcur, fprev);
+    }
+    solid::rk4_step(nd, work, h, sp.integrator, force);
+    if (!t.explicit_coupling) m0 += h / 6.0 * (km[0] + 2 * km[1] + 2 * km[2] + km[3]);
+    r.push_back(outer_mean_radius(nd, np));
+  }
+  if (trace) *trace = r;
+  BreathingResult b = breathing_fit(r);
   b.amp0 = eps * R;
   b.total_mass = double(N) * mass;
   b.Ri = R - 3.0;

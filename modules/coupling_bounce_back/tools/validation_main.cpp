@@ -3,6 +3,7 @@
 // Each row: the setup in lattice units, the error measure and the wall time (1 thread).
 #include "coupling_cases.hpp"
 
+#include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -132,16 +133,102 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (what == "breathing") {
-    // breathing n R subdivisions k mass steps
+    // breathing n R subdivisions k mass steps [trace]: trace writes "step r_vacuum r_fluid"
     const int n = std::atoi(argv[2]), sub = std::atoi(argv[4]), steps = std::atoi(argv[7]);
     const double R = std::atof(argv[3]), k = std::atof(argv[5]), mass = std::atof(argv[6]);
+    std::vector<double> tr[2];
     for (bool fl : {false, true}) {
-      const auto b = run_breathing(fl, n, R, sub, k, mass, 0.01, steps);
+      const auto b = run_breathing(fl, n, R, sub, k, mass, 0.01, steps, &tr[fl]);
       std::cout << fmt::format("{}: omega {:.5f} (period {:.1f}), log decrement/period {:.4f}, "
                                "{} periods, {:.1f} s\n",
                                fl ? "in fluid" : "vacuum  ", b.omega,
                                2 * std::numbers::pi / b.omega, b.decrement, b.periods, b.seconds);
     }
+    if (argc > 8) {
+      std::ofstream out(argv[8]);
+      for (std::size_t i = 0; i < tr[0].size(); ++i)
+        out << fmt::format("{} {:.9f} {:.9f}\n", i + 1, tr[0][i], tr[1][i]);
+    }
+    return 0;
+  }
+  if (what == "breathing_model") {
+    // breathing_model n R subdivisions k mass steps [lbm_n] [window]: the lumped-fluid model of
+    // the breathing case on the real shell (run_breathing_model), its terms added one at a
+    // time. Each row: the crossing fit of run_breathing over `steps`, the ring-down fit over the
+    // first `window` steps (default 120); lbm_n > 0 also runs the LBM case in an lbm_n^3 box
+    // (window + 40 steps) and gives each row's largest |r_model - r_LBM| over the window,
+    // relative to the initial displacement eps R.
+    if (argc < 8) {
+      std::cout << "usage: breathing_model n R subdivisions k mass steps [lbm_n] [window]\n";
+      return 2;
+    }
+    const int n = std::atoi(argv[2]), sub = std::atoi(argv[4]), steps = std::atoi(argv[7]);
+    const double R = std::atof(argv[3]), k = std::atof(argv[5]), mass = std::atof(argv[6]);
+    const int lbm_n = argc > 8 ? std::atoi(argv[8]) : 0;
+    const std::size_t window = argc > 9 ? std::size_t(std::atoi(argv[9])) : 120;
+    const double eps = 0.01;
+    std::vector<double> lbm_trace;
+    BreathingResult ref;
+    Ringdown ref_rd;
+    if (lbm_n > 0) {
+      ref = run_breathing(true, lbm_n, R, sub, k, mass, eps, std::int64_t(window) + 40, &lbm_trace);
+      ref_rd = ringdown_fit(lbm_trace, window);
+    }
+    std::cout << fmt::format("# breathing model, R {} sub {} k {} M {}; crossing fit over {} "
+                             "steps, ring-down fit over the first {}\n",
+                             R, sub, k, mass, steps, window);
+    std::cout << "| model | V_0 | crossing omega | crossing decrement | ring-down omega | "
+                 "ring-down decrement | max dr / (eps R) vs LBM | s |\n"
+                 "|---|---|---|---|---|---|---|---|\n";
+    struct Row {
+      const char* name;
+      BreathingModelTerms t;
+    };
+    const Row rows[] = {
+        {"vacuum shell", {}},
+        {"+ enclosed gas, V_0 = polyhedron", {.inner_pressure = true}},
+        {"+ enclosed gas, V_0 = lattice cells", {.inner_pressure = true, .cell_volume = true}},
+        {"gas + enclosed added mass",
+         {.inner_pressure = true, .cell_volume = true, .inner_added_mass = true}},
+        {"gas + outer radiation",
+         {.inner_pressure = true, .cell_volume = true, .outer_radiation = true}},
+        {"gas + viscous", {.inner_pressure = true, .cell_volume = true, .viscous = true}},
+        {"gas + added mass + radiation",
+         {.inner_pressure = true,
+          .cell_volume = true,
+          .inner_added_mass = true,
+          .outer_radiation = true}},
+        {"gas + added mass + radiation + viscous",
+         {.inner_pressure = true,
+          .cell_volume = true,
+          .inner_added_mass = true,
+          .outer_radiation = true,
+          .viscous = true}},
+        {"radiation + viscous, no enclosed fluid", {.outer_radiation = true, .viscous = true}},
+        {"all terms, coupling's timing",
+         {.inner_pressure = true,
+          .cell_volume = true,
+          .inner_added_mass = true,
+          .outer_radiation = true,
+          .viscous = true,
+          .explicit_coupling = true}},
+    };
+    for (const Row& row : rows) {
+      double v0 = 0;
+      std::vector<double> tr;
+      const auto b = run_breathing_model(row.t, n, R, sub, k, mass, eps, steps, &v0, &tr);
+      const Ringdown rd = ringdown_fit(tr, window);
+      std::cout << fmt::format(
+          "| {} | {} | {:.4f} | {:.3f} | {:.4f} | {:.2f} | {} | {:.1f} |\n", row.name,
+          row.t.inner_pressure ? fmt::format("{:.1f}", v0) : "-", b.omega, b.decrement, rd.omega,
+          rd.decrement,
+          lbm_n > 0 ? fmt::format("{:.3f}", trace_deviation(tr, lbm_trace, window, eps * R)) : "-",
+          b.seconds);
+    }
+    if (lbm_n > 0)
+      std::cout << fmt::format("| LBM, {}^3 periodic, {} steps | - | - | - | {:.4f} | {:.2f} | 0 "
+                               "| {:.1f} |\n",
+                               lbm_n, window + 40, ref_rd.omega, ref_rd.decrement, ref.seconds);
     return 0;
   }
 #endif
