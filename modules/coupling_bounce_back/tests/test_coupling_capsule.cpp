@@ -110,3 +110,39 @@ TEST_CASE("breathing of a fluid-filled capsule: stiffer and damped in fluid vs v
   CHECK(flu.omega > 1.5 * vac.omega);
   CHECK(flu.decrement > 0.02);
 }
+
+TEST_CASE("breathing of a fluid-filled capsule: LBM ring-down follows the shell + lumped-fluid "
+          "model") {
+  // Same shell and release as above in a 40^3 box (the acoustic echo from the periodic images
+  // returns after 2 (20 - 6)/c_s ~ 48 steps). The model: the real lsm_shell network and RK4 in
+  // vacuum plus the enclosed fluid as a mass-conserving isothermal gas on the 136 lattice cells
+  // inside the inner surface, its added mass, the outer fluid's radiation impedance of a
+  // pulsating sphere and the viscous normal stresses (docs/validation/coupling.md sec. 11).
+  // Measured: max |r_model - r_LBM| over the first 120 steps = 0.10 eps R (0.08 in 56^3);
+  // without the radiation load 0.48, without the enclosed gas (and its added mass) 0.75.
+  const std::size_t window = 120;
+  const double eps = 0.01, R = 6.0;
+  std::vector<double> lbm, full, no_rad, no_gas;
+  const auto l = run_breathing(true, 40, R, 2, 0.05, 3.0, eps, window, &lbm);
+  const BreathingModelTerms all{.inner_pressure = true,
+                                .cell_volume = true,
+                                .inner_added_mass = true,
+                                .outer_radiation = true,
+                                .viscous = true};
+  BreathingModelTerms t = all;
+  run_breathing_model(t, 24, R, 2, 0.05, 3.0, eps, window, nullptr, &full);
+  t.outer_radiation = false;
+  run_breathing_model(t, 24, R, 2, 0.05, 3.0, eps, window, nullptr, &no_rad);
+  t = all;
+  t.inner_pressure = t.inner_added_mass = false;
+  run_breathing_model(t, 24, R, 2, 0.05, 3.0, eps, window, nullptr, &no_gas);
+  const double d = trace_deviation(full, lbm, window, eps * R);
+  const double d_rad = trace_deviation(no_rad, lbm, window, eps * R);
+  const double d_gas = trace_deviation(no_gas, lbm, window, eps * R);
+  std::cout << fmt::format("breathing model vs LBM 40^3: max |dr|/(eps R) {:.3f} (no radiation "
+                           "{:.3f}, no enclosed gas {:.3f}); LBM {:.1f} s\n",
+                           d, d_rad, d_gas, l.seconds);
+  CHECK(d < 0.15);
+  CHECK(d_rad > 0.4);
+  CHECK(d_gas > 0.4);
+}
