@@ -173,6 +173,39 @@ int main(int argc, char** argv) {
     if (lbm_n > 0) {
       ref = run_breathing(true, lbm_n, R, sub, k, mass, eps, std::int64_t(window) + 40, &lbm_trace);
       ref_rd = ringdown_fit(lbm_trace, window);
+      // the enclosed fluid as the coupling sees it (V_0 of the "cells" rows): fluid cells
+      // inside the middle layer after the first geometry update, same shell, same expansion
+      capsim::LbmD3Q19Params fp;
+      fp.nx = fp.ny = fp.nz = lbm_n;
+      fp.bottom_wall = fp.top_wall = false;
+      Sim s(fp);
+      capsim::body::ShellParams sp;
+      sp.center = {0.5 * (lbm_n - 1) + 0.013, 0.5 * (lbm_n - 1) - 0.021, 0.5 * (lbm_n - 1) + 0.007};
+      sp.radius = R;
+      sp.subdivisions = sub;
+      sp.k = k;
+      sp.integrator.mass = mass;
+      auto* sh = s.add(std::make_unique<capsim::body::LsmShell>("capsule", sp, "bodies[0]"));
+      auto& nd = sh->nodes();
+      for (std::size_t i = 0; i < nd.size(); ++i) {
+        nd.x[i] = sp.center[0] + (1 + eps) * (nd.x[i] - sp.center[0]);
+        nd.y[i] = sp.center[1] + (1 + eps) * (nd.y[i] - sp.center[1]);
+        nd.z[i] = sp.center[2] + (1 + eps) * (nd.z[i] - sp.center[2]);
+      }
+      s.start();
+      const auto f = s.fluid->fields();
+      const auto e = s.fluid->extent();
+      const double rmid = R - sp.layer_spacing * (sp.layers - 1) / 2.0;
+      std::size_t inside = 0;
+      for (int z = 0; z < lbm_n; ++z)
+        for (int y = 0; y < lbm_n; ++y)
+          for (int x = 0; x < lbm_n; ++x)
+            if (f.flags[std::size_t(e.index(x, y, z))] == capsim::cell_fluid &&
+                std::hypot(x - sp.center[0], y - sp.center[1], z - sp.center[2]) < rmid)
+              ++inside;
+      std::cout << fmt::format("# LBM {}^3: enclosed fluid cells after the first geometry "
+                               "update: {}\n",
+                               lbm_n, inside);
     }
     std::cout << fmt::format("# breathing model, R {} sub {} k {} M {}; crossing fit over {} "
                              "steps, ring-down fit over the first {}\n",
