@@ -94,10 +94,11 @@ TEST_CASE("Couette flow over a real lsm_substrate held in place matches the flat
 #endif
 
 TEST_CASE("breathing of a fluid-filled capsule: stiffer and damped in fluid vs vacuum") {
-  // R 6, subdivisions 2, k 0.05, M 3, amplitude 0.01 R, periodic 24^3 box. The enclosed LBM
-  // fluid has a bulk modulus rho c_s^2 = 1/3 (about 10^2 times the shell's E h / R): the
-  // volume change of breathing compresses it, so the frequency rises; viscous and acoustic
-  // losses damp the mode (vacuum: RK4, undamped). docs/validation/coupling.md sec. 11.
+  // R 6, subdivisions 2, k 0.05, M 3, amplitude 0.01 R, periodic 24^3 box. Crossing counts
+  // over 3000 steps: in vacuum a mix of the breathing (0.070) and thickness (0.278) modes; in
+  // fluid the breathing mode rings down within ~100 steps and the count measures the residual
+  // after it (box-dependent: 0.40, 0.37, 0.33, 0.18 for n = 20, 24, 32, 40). The breathing mode
+  // itself is the next test. docs/validation/coupling.md sec. 11.
   const auto vac = run_breathing(false, 24, 6.0, 2, 0.05, 3.0, 0.01, 3000);
   const auto flu = run_breathing(true, 24, 6.0, 2, 0.05, 3.0, 0.01, 3000);
   std::cout << fmt::format("breathing R=6 k=0.05 M=3: vacuum omega {:.5f} decrement {:.4f}; in "
