@@ -120,9 +120,34 @@ void OutputWriter::write_profiles(const Scheduler& s) const {
   write_file_atomic(dir_ + "/profiles.csv", t);
 }
 
+// The adhesion models' state (Bell: each bond's position and w_r, paper Fig. 8) as
+// <instance>.<stream>.csv, written whole (one time: study.profile_step).
+void OutputWriter::write_adhesion_state(const Scheduler& s) const {
+  const System& sys = s.system();
+  EventTable table;
+  for (std::size_t i = 0; i < sys.adhesion.size(); ++i) {
+    sys.adhesion[i]->snapshot(table);
+    if (table.columns.empty()) continue;
+    std::string csv;
+    for (std::size_t c = 0; c < table.columns.size(); ++c)
+      csv += (c ? "," : "") + table.columns[c];
+    csv += '\n';
+    const std::size_t nc = table.columns.size();
+    for (std::size_t r = 0; r + nc <= table.rows.size(); r += nc) {
+      for (std::size_t c = 0; c < nc; ++c)
+        csv += fmt::format("{}{:.10g}", c ? "," : "", table.rows[r + c]);
+      csv += '\n';
+    }
+    write_file_atomic(event_path(s, i, table.stream), csv);
+  }
+}
+
 void OutputWriter::on_step(const Scheduler& s) {
   const std::int64_t n = s.completed_steps();
-  if (study_.on && study_.profile_step > 0 && n == study_.profile_step) write_profiles(s);
+  if (study_.on && study_.profile_step > 0 && n == study_.profile_step) {
+    write_profiles(s);
+    write_adhesion_state(s);
+  }
   if (scene_.output.timeseries_interval > 0 && n % scene_.output.timeseries_interval == 0) {
     write_row(s);
     write_events(s);

@@ -1163,6 +1163,39 @@ void BellAdhesion::drain_events(EventTable& out) {
   events_.clear();
 }
 
+void BellAdhesion::snapshot(EventTable& out) const {
+  out.stream = "bond_state";
+  out.columns = {
+      "dx [dx]",   "dy [dx]", "r [dx]",           "length [dx]",       "tension [m*dx/dt^2]",
+      "kr_dt [1]", "w_r [1]", "capsule_node [1]", "substrate_node [1]"};
+  out.rows.clear();
+  const NodeSet& an = a_->nodes();
+  const NodeSet& bn = b_->nodes();
+  const std::size_t nb = bond_a_.size();
+  double cx = 0, cy = 0;
+  for (std::size_t k = 0; k < nb; ++k) {
+    const auto i = std::size_t(bond_a_[k]), j = std::size_t(bond_b_[k]);
+    cx += 0.5 * (an.x[i] + bn.x[j]);
+    cy += 0.5 * (an.y[i] + bn.y[j]);
+  }
+  if (nb > 0) {
+    cx /= double(nb);
+    cy /= double(nb);
+  }
+  out.rows.reserve(nb * out.columns.size());
+  for (std::size_t k = 0; k < nb; ++k) {
+    const auto i = std::size_t(bond_a_[k]), j = std::size_t(bond_b_[k]);
+    const double dx = 0.5 * (an.x[i] + bn.x[j]) - cx, dy = 0.5 * (an.y[i] + bn.y[j]) - cy;
+    const double len = std::sqrt((an.x[i] - bn.x[j]) * (an.x[i] - bn.x[j]) +
+                                 (an.y[i] - bn.y[j]) * (an.y[i] - bn.y[j]) +
+                                 (an.z[i] - bn.z[j]) * (an.z[i] - bn.z[j]));
+    const double log_kr_dt = rates_.log_rupture(len) + log_dt_;
+    out.rows.insert(out.rows.end(),
+                    {dx, dy, std::hypot(dx, dy), len, params_.kappa * (len - params_.l_eq),
+                     std::exp(log_kr_dt), step_probability(log_kr_dt), double(i), double(j)});
+  }
+}
+
 // ---------------------------------------------------------------------------------------
 // Reporting
 

@@ -378,6 +378,45 @@ TEST_CASE("set_bonds validates and round-trips") {
   CHECK_THROWS_AS(bell.set_bonds(ia, ib, nan_h), Error);
 }
 
+TEST_CASE("snapshot: one row per bond, positions about the contact centre, w_r of eqs. 4 and 6") {
+  PointBody a("a"), b("b");
+  const double z[3] = {2.0, 2.5, 3.4}; // capsule node heights over substrate nodes at z = 0
+  for (int k = 0; k < 3; ++k) {
+    a.add(2.0 * k, 1.0, z[k]);
+    b.add(2.0 * k, 1.0, 0.0);
+  }
+  BellParams p{};
+  BellAdhesion bell(p, 1);
+  bell.bind(a, b);
+  EventTable t;
+  bell.snapshot(t);
+  CHECK(t.stream == "bond_state");
+  CHECK(t.rows.empty());
+  const std::vector<std::int32_t> ia = {0, 1, 2}, ib = {0, 1, 2};
+  bell.set_bonds(ia, ib);
+  bell.snapshot(t);
+  const std::size_t nc = t.columns.size();
+  REQUIRE(nc == 9);
+  REQUIRE(t.rows.size() == 3 * nc);
+  const BellRates rates(p);
+  double sx = 0, sy = 0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const double* r = &t.rows[k * nc];
+    sx += r[0];
+    sy += r[1];
+    CHECK(r[0] == Approx(2.0 * double(k) - 2.0)); // midpoints at x = 0, 2, 4: centre 2
+    CHECK(r[2] == Approx(std::abs(r[0])));
+    CHECK(r[3] == Approx(z[k]).epsilon(1e-14));
+    CHECK(r[4] == Approx(p.kappa * (z[k] - p.l_eq)).epsilon(1e-12));
+    CHECK(r[5] == Approx(p.k_off * std::exp(p.r0_kappa_over_kT * (z[k] - p.l_eq))).epsilon(1e-12));
+    CHECK(r[6] == Approx(rates.w_rupture(z[k], 1.0)).epsilon(1e-12));
+    CHECK(r[7] == double(k));
+    CHECK(r[8] == double(k));
+  }
+  CHECK(std::abs(sx) < 1e-12);
+  CHECK(std::abs(sy) < 1e-12);
+}
+
 TEST_CASE("parameters: paper defaults, ranges, errors name the key") {
   const Schema& s = BellParams::schema();
   const ParamSet ps = ParamSet::from(s, {});

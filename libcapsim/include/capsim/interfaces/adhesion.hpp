@@ -50,6 +50,11 @@ public:
   /// Moves the events recorded since the last call into `out` (sets stream and columns,
   /// replaces rows). Models without events leave `out.rows` empty; that is the default.
   virtual void drain_events(EventTable& out) { out.clear(); }
+  /// The model's present state as a table, one row per element (Bell: one row per bond, with
+  /// its position relative to the contact centre and its rupture probability per step: the
+  /// data of the paper's Fig. 8). Sets stream and columns, replaces rows; called between
+  /// steps. Models without such a state leave `out.rows` empty; that is the default.
+  virtual void snapshot(EventTable& out) const { out.clear(); }
   // --- checkpoint ------------------------------------------------------------------------
   /// Writes the module's whole state -- everything a later step or output depends on -- into
   /// `out`. Called between steps; restore with load_state on a module built from the same

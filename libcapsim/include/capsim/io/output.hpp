@@ -7,6 +7,8 @@
 //   snapshots/*.vti   fluid fields;  snapshots/<body>_*.vtp  body nodes and surfaces
 //   snapshots.pvd     the ParaView index of all snapshots
 //   <name>.<stream>.csv  discrete events of an adhesion model (Bell: ruptures.csv rows)
+//   <name>.<stream>.csv  with a study: the model's state at study.profile_step (Bell:
+//                     bond_state.csv, one row per bond with its position and w_r)
 //   checkpoint.ckpt   the last checkpoint (every output.checkpoint_interval steps, on a stop
 //                     signal, and at the end with output.checkpoint_final); replaced atomically
 //   failure/          on a numerical failure: snapshots of the failing state, its state archive
@@ -63,9 +65,10 @@ public:
   void write_failure(const Scheduler& s, const std::string& what);
   std::string checkpoint_path() const { return dir_ + "/checkpoint.ckpt"; }
 
-  /// For a scene with a study section (capsim/core/study.hpp): writes profiles.csv at
-  /// study.profile_step and puts the study's quantities and the regime of the capsule's motion
-  /// (classify_regime over timeseries.csv) into summary.json. Call before the run.
+  /// For a scene with a study section (capsim/core/study.hpp): writes profiles.csv and each
+  /// adhesion model's snapshot() at study.profile_step and puts the study's quantities and the
+  /// regime of the capsule's motion (classify_regime over timeseries.csv) into summary.json. Call
+  /// before the run.
   void enable_study(const Registry& registry);
 
   /// Gathers every module's observables into `out` (prefixed by instance name).
@@ -96,6 +99,7 @@ private:
 
   StudyOutputs study_;
   void write_profiles(const Scheduler& s) const;
+  void write_adhesion_state(const Scheduler& s) const;
 };
 
 } // namespace capsim::io

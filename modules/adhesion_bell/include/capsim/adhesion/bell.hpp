@@ -196,6 +196,11 @@ public:
   /// The Adhesion event interface: the same events as a table, stream "ruptures" (the output
   /// layer writes them to <instance>.ruptures.csv: the data of the paper's Fig. 8).
   void drain_events(EventTable& out) override;
+  /// The bonds present now, stream "bond_state": midpoint relative to the contact centre (the
+  /// centroid of all bond midpoints), length, tension, k_r dt and w_r = 1 - exp(-k_r dt) (eqs.
+  /// 4 and 6) at the present length, and the two nodes. The rates are those of the step just
+  /// done (the time step is the one compute_forces last used).
+  void snapshot(EventTable& out) const override;
   std::size_t buffered_ruptures() const { return events_.size(); }
 
   // --- counters --------------------------------------------------------------------------
