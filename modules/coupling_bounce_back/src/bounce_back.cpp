@@ -138,13 +138,16 @@ struct BodyState {
   // cells. Its crossings' cells are marked in BounceBackState::touch (touch_set); the output is
   // kept (lc_valid) and replayed while no covered or uncovered cell and no other body's link
   // lies on a marked cell.
+  // The cached nodes and weights are bln/blw themselves (a replay leaves them as they are).
   bool touch_set = false, lc_valid = false, lc_conflict = false;
   std::vector<std::int64_t> touch_cells, lc_cell;
   std::vector<std::int8_t> lc_q;
-  std::vector<std::int32_t> lc_ln;
-  std::vector<double> lc_lw;
   std::vector<detail::BounceBackCandidate> lc_cand;
   std::size_t lc_links = 0;
+  // Nodes and weights (3 per link) of the links find_links made from this body's crossings at
+  // its last run, in link order (their capacity only grows: written through indices).
+  std::vector<std::int32_t> bln;
+  std::vector<double> blw;
   CouplingStability stab;
   // work arrays
   std::vector<Tri> tv;
@@ -174,11 +177,27 @@ struct detail::BounceBackState {
   std::vector<std::int64_t> re_cell;
   std::vector<double> re_rho, re_ux, re_uy, re_uz;
 
-  // Per-link data besides BoundaryLinks: body, nodes and weights of the crossing.
-  std::vector<std::uint16_t> lbody;
-  std::vector<std::int32_t> ln; // 3 per link
-  std::vector<double> lw;       // 3 per link
+  // Per-link data besides BoundaryLinks: body, nodes and weights of the crossing. The links
+  // of L come in runs of one body; a run's nodes and weights are the body's own bln/blw
+  // (find_links writes them there, and a replayed static body keeps last update's, so ~0.5 MB
+  // per step are not copied) or, for verify_links' fallback links and the links of a loaded
+  // checkpoint, xln/xlw. `off` is the index, in links, of the run's first link there.
+  struct LinkRun {
+    std::size_t l0, l1; // links [l0, l1) of L
+    std::size_t off;
+    std::uint16_t body;
+    bool extra; // in xln/xlw
+  };
+  std::vector<LinkRun> runs;
+  std::vector<std::int32_t> xln; // 3 per link
+  std::vector<double> xlw;       // 3 per link
   std::size_t nlinks = 0;
+  const std::int32_t* run_nodes(const LinkRun& r) const {
+    return (r.extra ? xln.data() : bodies[r.body].bln.data()) + 3 * r.off;
+  }
+  const double* run_weights(const LinkRun& r) const {
+    return (r.extra ? xlw.data() : bodies[r.body].blw.data()) + 3 * r.off;
+  }
   bool first = true;
   using Candidate = BounceBackCandidate;
   std::vector<Candidate> cand;
@@ -623,12 +642,25 @@ std::uint8_t touch_id(std::size_t bi) {
 }
 
 /// Returns whether one of the links it made is a segment (cell, q) of another static body's
-/// crossings (which the dedup by link bits would then drop there).
+/// crossings (which the dedup by link bits would then drop there). The links' nodes and weights
+/// go to s.bln/s.blw (from index 0), their count to s.links.
 bool find_links(detail::BounceBackState& m, BodyState& s, std::uint16_t bi, BoundaryLinks& L,
                 const std::uint8_t* flags) {
   const std::uint8_t own = touch_id(bi);
   const std::uint8_t* touch = m.touch.data();
   const std::uint32_t* touchq = m.touchq.data();
+  // Every raw crossing can be one link: size the node and weight arrays for that (they only
+  // grow, with head-room) and write them through indices.
+  std::size_t bound = 0;
+  for (const auto& v : s.fam)
+    bound += v.n;
+  if (s.bln.size() < 3 * bound) {
+    s.bln.resize(3 * (bound + bound / 8));
+    s.blw.resize(3 * (bound + bound / 8));
+  }
+  std::int32_t* ln = s.bln.data();
+  double* lw = s.blw.data();
+  std::size_t k = 0;
   bool foreign = false;
   for (int F = 0; F < 9; ++F)
     for (int c = 0; c < s.chunks; ++c)
@@ -645,18 +677,18 @@ bool find_links(detail::BounceBackState& m, BodyState& s, std::uint16_t bi, Boun
         bits |= 1u << r.q;
         L.cell.push_back(r.cf);
         L.q.push_back(r.q);
-        m.lbody.push_back(bi);
         const std::int32_t* id = &s.tris[3 * std::size_t(r.tri)];
-        m.ln.push_back(id[0]);
-        m.ln.push_back(id[1]);
-        m.ln.push_back(id[2]);
-        m.lw.push_back(r.w[0]);
-        m.lw.push_back(r.w[1]);
-        m.lw.push_back(r.w[2]);
-        ++s.links;
+        ln[3 * k] = id[0];
+        ln[3 * k + 1] = id[1];
+        ln[3 * k + 2] = id[2];
+        lw[3 * k] = r.w[0];
+        lw[3 * k + 1] = r.w[1];
+        lw[3 * k + 2] = r.w[2];
+        ++k;
         if (touchq[std::size_t(r.cf)] >> r.q & 1u) [[unlikely]]
           foreign |= touch[std::size_t(r.cf)] != own || own == kMultiTouch;
       }
+  s.links = k;
   return foreign;
 }
 
@@ -940,15 +972,14 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
   // 4. Links.
   for (std::size_t l = 0; l < L.size(); ++l)
     m.linkbits[std::size_t(L.cell[l])] = 0;
-  // ux, uy, uz keep their length (overwritten below); px, py, pz restart at zero
+  // ux, uy, uz keep their length (overwritten below), and so do px, py, pz: the fluid's
+  // boundary phase writes every link's momentum (Fluid::apply_boundaries fills links->p*)
+  // before hydrodynamic_forces reads it, so they are not cleared (0.75 MB per step).
   L.cell.clear();
   L.q.clear();
-  L.px.clear();
-  L.py.clear();
-  L.pz.clear();
-  m.lbody.clear();
-  m.ln.clear();
-  m.lw.clear();
+  m.runs.clear();
+  m.xln.clear();
+  m.xlw.clear();
   m.cand.clear();
   {
     // Head-room: every raw crossing can be one link (verify_links may add a few more).
@@ -959,9 +990,6 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
     bound += bound / 8;
     L.cell.reserve(bound);
     L.q.reserve(bound);
-    m.lbody.reserve(bound);
-    m.ln.reserve(3 * bound);
-    m.lw.reserve(3 * bound);
   }
   const std::uint8_t* fl = flags.data();
   {
@@ -977,14 +1005,13 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
       BodyState& s = m.bodies[bi];
       if (stale) s.lc_valid = false;
       const bool usable = s.touch_set && !foreign && touch_id(bi) != kMultiTouch;
+      const std::size_t n0 = L.cell.size();
       if (s.lc_valid && usable) {
-        // replay: the same links, candidates and link bits as find_links
-        const std::size_t n0 = L.cell.size();
+        // replay: the same links, candidates and link bits as find_links (the nodes and
+        // weights are still in s.bln/s.blw from the run that built the cache)
         L.cell.insert(L.cell.end(), s.lc_cell.begin(), s.lc_cell.end());
         L.q.insert(L.q.end(), s.lc_q.begin(), s.lc_q.end());
-        m.lbody.resize(n0 + s.lc_cell.size(), std::uint16_t(bi));
-        m.ln.insert(m.ln.end(), s.lc_ln.begin(), s.lc_ln.end());
-        m.lw.insert(m.lw.end(), s.lc_lw.begin(), s.lc_lw.end());
+        if (L.cell.size() > n0) m.runs.push_back({n0, L.cell.size(), 0, std::uint16_t(bi), false});
         m.cand.insert(m.cand.end(), s.lc_cand.begin(), s.lc_cand.end());
         for (std::size_t l = 0; l < s.lc_cell.size(); ++l)
           m.linkbits[std::size_t(s.lc_cell[l])] |= 1u << s.lc_q[l];
@@ -992,16 +1019,14 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
         foreign |= s.lc_conflict;
         continue;
       }
-      s.links = 0;
-      const std::size_t n0 = L.cell.size(), c0 = m.cand.size();
+      const std::size_t c0 = m.cand.size();
       const bool conflict = find_links(m, s, std::uint16_t(bi), L, fl);
+      if (s.links > 0) m.runs.push_back({n0, L.cell.size(), 0, std::uint16_t(bi), false});
       foreign |= conflict;
       s.lc_valid = usable;
       if (usable) {
         s.lc_cell.assign(L.cell.begin() + std::ptrdiff_t(n0), L.cell.end());
         s.lc_q.assign(L.q.begin() + std::ptrdiff_t(n0), L.q.end());
-        s.lc_ln.assign(m.ln.begin() + std::ptrdiff_t(3 * n0), m.ln.end());
-        s.lc_lw.assign(m.lw.begin() + std::ptrdiff_t(3 * n0), m.lw.end());
         s.lc_cand.assign(m.cand.begin() + std::ptrdiff_t(c0), m.cand.end());
         s.lc_links = s.links;
         s.lc_conflict = conflict;
@@ -1034,27 +1059,40 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
   }
   stats_.fallback_links = 0;
   if (p_.verify_links) {
-    const std::size_t n0 = L.size();
-    for (std::size_t l = 0; l < n0; ++l) {
-      const std::int64_t c = L.cell[l];
-      std::uint32_t& bits = m.linkbits[std::size_t(c)];
-      if (bits & (1u << 31)) continue;
-      bits |= 1u << 31;
-      const int z = int(c / m.nxy), y = int((c % m.nxy) / m.ext.nx), x = int(c % m.ext.nx);
-      for (int q = 1; q < 19; ++q) {
-        const int zz = z + m.c[q][2];
-        if (zz < 0 || zz >= nz || (bits & (1u << q))) continue;
-        const std::int64_t nb = m.wrap_cell(x + m.c[q][0], y + m.c[q][1], zz);
-        if (fl[nb] == cell_fluid) continue;
-        // A missed link: the crossing of this cell's first link stands in for it.
-        bits |= 1u << q;
-        L.cell.push_back(c);
-        L.q.push_back(std::int8_t(q));
-        m.lbody.push_back(m.lbody[l]);
-        m.ln.insert(m.ln.end(), {m.ln[3 * l], m.ln[3 * l + 1], m.ln[3 * l + 2]});
-        m.lw.insert(m.lw.end(), {m.lw[3 * l], m.lw[3 * l + 1], m.lw[3 * l + 2]});
-        ++m.bodies[m.lbody[l]].links;
-        ++stats_.fallback_links;
+    const std::size_t nruns = m.runs.size();
+    for (std::size_t ri = 0; ri < nruns; ++ri) {
+      const auto run = m.runs[ri]; // a copy: fallback runs are appended to m.runs
+      for (std::size_t l = run.l0; l < run.l1; ++l) {
+        const std::int64_t c = L.cell[l];
+        std::uint32_t& bits = m.linkbits[std::size_t(c)];
+        if (bits & (1u << 31)) continue;
+        bits |= 1u << 31;
+        const int z = int(c / m.nxy), y = int((c % m.nxy) / m.ext.nx), x = int(c % m.ext.nx);
+        for (int q = 1; q < 19; ++q) {
+          const int zz = z + m.c[q][2];
+          if (zz < 0 || zz >= nz || (bits & (1u << q))) continue;
+          const std::int64_t nb = m.wrap_cell(x + m.c[q][0], y + m.c[q][1], zz);
+          if (fl[nb] == cell_fluid) continue;
+          // A missed link: the crossing of this cell's first link stands in for it (its nodes
+          // and weights copied to xln/xlw, in runs of one body like the other links).
+          bits |= 1u << q;
+          const std::size_t nl = L.cell.size();
+          L.cell.push_back(c);
+          L.q.push_back(std::int8_t(q));
+          const std::int32_t* id = m.run_nodes(run) + 3 * (l - run.l0);
+          const double* w = m.run_weights(run) + 3 * (l - run.l0);
+          const std::int32_t id3[3] = {id[0], id[1], id[2]}; // (xln may move when it grows)
+          const double w3[3] = {w[0], w[1], w[2]};
+          m.xln.insert(m.xln.end(), id3, id3 + 3);
+          m.xlw.insert(m.xlw.end(), w3, w3 + 3);
+          auto& last = m.runs.back();
+          if (m.runs.size() > nruns && last.body == run.body)
+            last.l1 = nl + 1;
+          else
+            m.runs.push_back({nl, nl + 1, m.xln.size() / 3 - 1, run.body, true});
+          ++m.bodies[run.body].links;
+          ++stats_.fallback_links;
+        }
       }
     }
   }
@@ -1063,31 +1101,29 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
   L.ux.resize(n);
   L.uy.resize(n);
   L.uz.resize(n);
-  L.px.resize(n); // zero, filled by the fluid's boundary phase
+  L.px.resize(n); // filled by the fluid's boundary phase
   L.py.resize(n);
   L.pz.resize(n);
 
   // 5. Wall velocities at the crossings.
   double umax2 = 0;
   std::size_t worst = 0;
-  for (std::size_t l = 0; l < n;) {
-    // runs of links of one body (the links are grouped by body, verify_links appends)
-    const std::uint16_t bi = m.lbody[l];
-    std::size_t e = l + 1;
-    while (e < n && m.lbody[e] == bi)
-      ++e;
-    const BodyState& s = m.bodies[bi];
+  std::uint16_t worst_body = 0;
+  for (const auto& run : m.runs) {
+    const BodyState& s = m.bodies[run.body];
+    const std::size_t l0 = run.l0, e = run.l1;
     if (s.still) { // every wall velocity is exactly +0: sum of lambda_k * (+-0)
-      std::fill(L.ux.begin() + std::ptrdiff_t(l), L.ux.begin() + std::ptrdiff_t(e), 0.0);
-      std::fill(L.uy.begin() + std::ptrdiff_t(l), L.uy.begin() + std::ptrdiff_t(e), 0.0);
-      std::fill(L.uz.begin() + std::ptrdiff_t(l), L.uz.begin() + std::ptrdiff_t(e), 0.0);
-      l = e;
+      std::fill(L.ux.begin() + std::ptrdiff_t(l0), L.ux.begin() + std::ptrdiff_t(e), 0.0);
+      std::fill(L.uy.begin() + std::ptrdiff_t(l0), L.uy.begin() + std::ptrdiff_t(e), 0.0);
+      std::fill(L.uz.begin() + std::ptrdiff_t(l0), L.uz.begin() + std::ptrdiff_t(e), 0.0);
       continue;
     }
     const double* vbar = s.vbar.data();
-    for (; l < e; ++l) {
-      const std::int32_t* id = &m.ln[3 * l];
-      const double* lw = &m.lw[3 * l];
+    const std::int32_t* ids = m.run_nodes(run);
+    const double* lws = m.run_weights(run);
+    for (std::size_t l = l0; l < e; ++l) {
+      const std::int32_t* id = ids + 3 * (l - l0);
+      const double* lw = lws + 3 * (l - l0);
       double u[3] = {0, 0, 0};
       for (int k = 0; k < 3; ++k) {
         const double* v = vbar + 3 * std::size_t(id[k]);
@@ -1102,6 +1138,7 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
       if (u2 > umax2) {
         umax2 = u2;
         worst = l;
+        worst_body = run.body;
       }
     }
   }
@@ -1111,8 +1148,8 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
     const std::int64_t c = L.cell[worst];
     throw NumericalInstability(
         step.step, "geometry_update", "bounce_back",
-        fmt::format("{} link at cell ({}, {}, {})", m.bodies[m.lbody[worst]].body->name(),
-                    c % m.ext.nx, (c % m.nxy) / m.ext.nx, c / m.nxy),
+        fmt::format("{} link at cell ({}, {}, {})", m.bodies[worst_body].body->name(), c % m.ext.nx,
+                    (c % m.nxy) / m.ext.nx, c / m.nxy),
         ma,
         fmt::format("wall Mach number |u_w|/c_s = {:.3g} exceeds max_wall_mach = {}: the "
                     "bounce-back populations go negative and BGK is unstable; lower the body "
@@ -1134,20 +1171,24 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
     for (std::size_t bi = 0; bi < m.bodies.size(); ++bi) {
       BodyState& s = m.bodies[bi];
       A.assign(6 * s.nodes, 0.0);
-      for (std::size_t l = 0; l < n; ++l) {
-        if (m.lbody[l] != bi) continue;
-        const int q = L.q[l];
-        const double cq = 6.0 * m.w[q] * rho_ref;
-        const double c0 = m.c[q][0], c1 = m.c[q][1], c2 = m.c[q][2];
-        for (int k = 0; k < 3; ++k) {
-          const double g = cq * m.lw[3 * l + std::size_t(k)];
-          double* a = &A[6 * std::size_t(m.ln[3 * l + std::size_t(k)])];
-          a[0] += g * c0 * c0;
-          a[1] += g * c1 * c1;
-          a[2] += g * c2 * c2;
-          a[3] += g * c0 * c1;
-          a[4] += g * c0 * c2;
-          a[5] += g * c1 * c2;
+      for (const auto& run : m.runs) {
+        if (run.body != bi) continue;
+        const std::int32_t* ids = m.run_nodes(run);
+        const double* lws = m.run_weights(run);
+        for (std::size_t l = run.l0; l < run.l1; ++l) {
+          const int q = L.q[l];
+          const double cq = 6.0 * m.w[q] * rho_ref;
+          const double c0 = m.c[q][0], c1 = m.c[q][1], c2 = m.c[q][2];
+          for (std::size_t k = 0; k < 3; ++k) {
+            const double g = cq * lws[3 * (l - run.l0) + k];
+            double* a = &A[6 * std::size_t(ids[3 * (l - run.l0) + k])];
+            a[0] += g * c0 * c0;
+            a[1] += g * c1 * c1;
+            a[2] += g * c2 * c2;
+            a[3] += g * c0 * c1;
+            a[4] += g * c0 * c2;
+            a[5] += g * c1 * c2;
+          }
         }
       }
       const NodeSet& nd = s.body->nodes();
@@ -1243,37 +1284,48 @@ void BounceBack::hydrodynamic_forces(const StepInfo& step, const BoundaryLinks& 
   double wall_mass = 0;
   const double *px = L.px.data(), *py = L.py.data(), *pz = L.pz.data();
   const double *ux = L.ux.data(), *uy = L.uy.data(), *uz = L.uz.data();
-  auto spread = [&](auto unit_dt, std::size_t l0, std::size_t l1, double* fc) {
+  // `wall`: add the link's moving-wall mass to wall_mass. Skipped (std::false_type) for a body
+  // whose wall velocities are all +0 (BodyState::still, written so by update_geometry) while
+  // wall_mass != 0: its terms are then +-0, and x - (+-0) == x exactly for x != 0.
+  auto spread = [&](auto unit_dt, auto wall, std::size_t l0, std::size_t l1,
+                    const std::int32_t* ids, const double* lws, double* fc) {
     for (std::size_t l = l0; l < l1; ++l) {
       const int q = L.q[l];
       double p[3] = {px[l] - prc[q][0], py[l] - prc[q][1], pz[l] - prc[q][2]};
       if constexpr (!decltype(unit_dt)::value)
         for (double& x : p)
           x /= dt;
-      const std::int32_t* id = &m.ln[3 * l];
-      const double* lw = &m.lw[3 * l];
+      const std::int32_t* id = ids + 3 * (l - l0);
+      const double* lw = lws + 3 * (l - l0);
       for (int k = 0; k < 3; ++k) {
         double* f = fc + 3 * std::size_t(id[k]);
         f[0] += lw[k] * p[0];
         f[1] += lw[k] * p[1];
         f[2] += lw[k] * p[2];
       }
-      const double cu = m.c[q][0] * ux[l] + m.c[q][1] * uy[l] + m.c[q][2] * uz[l];
-      wall_mass -= w2[q] * cu / kCs2;
+      if constexpr (decltype(wall)::value) {
+        const double cu = m.c[q][0] * ux[l] + m.c[q][1] * uy[l] + m.c[q][2] * uz[l];
+        wall_mass -= w2[q] * cu / kCs2;
+      }
     }
   };
-  for (std::size_t l = 0; l < n;) {
-    // runs of links of one body (the links are grouped by body, verify_links appends)
-    const std::uint16_t bi = m.lbody[l];
-    std::size_t e = l + 1;
-    while (e < n && m.lbody[e] == bi)
-      ++e;
-    double* fc = m.bodies[bi].f_cur.data();
-    if (dt == 1.0) // x / 1 == x exactly
-      spread(std::true_type{}, l, e, fc);
-    else
-      spread(std::false_type{}, l, e, fc);
-    l = e;
+  for (const auto& run : m.runs) { // runs of links of one body
+    const BodyState& s = m.bodies[run.body];
+    double* fc = m.bodies[run.body].f_cur.data();
+    const std::int32_t* ids = m.run_nodes(run);
+    const double* lws = m.run_weights(run);
+    const bool wall = !(s.still && wall_mass != 0.0);
+    if (dt == 1.0) { // x / 1 == x exactly
+      if (wall)
+        spread(std::true_type{}, std::true_type{}, run.l0, run.l1, ids, lws, fc);
+      else
+        spread(std::true_type{}, std::false_type{}, run.l0, run.l1, ids, lws, fc);
+    } else {
+      if (wall)
+        spread(std::false_type{}, std::true_type{}, run.l0, run.l1, ids, lws, fc);
+      else
+        spread(std::false_type{}, std::false_type{}, run.l0, run.l1, ids, lws, fc);
+    }
   }
   stats_.mass_wall += wall_mass * stats_.rho_ref;
   const bool avg = p_.average_two_steps;
@@ -1346,9 +1398,21 @@ void BounceBack::save_state(StateWriter& out) const {
     out.put("stability", std::span<const double>(st));
     put_records(out, s.solid);
   }
-  out.put("link_body", std::vector<std::uint32_t>(m.lbody.begin(), m.lbody.end()));
-  out.put("link_nodes", m.ln);
-  out.put("link_weights", m.lw);
+  {
+    // the links' bodies, nodes and weights in link order (gathered from the runs)
+    std::vector<std::uint32_t> lbody;
+    std::vector<std::int32_t> ln;
+    std::vector<double> lw;
+    for (const auto& run : m.runs) {
+      const std::size_t k = 3 * (run.l1 - run.l0);
+      lbody.insert(lbody.end(), run.l1 - run.l0, run.body);
+      ln.insert(ln.end(), m.run_nodes(run), m.run_nodes(run) + k);
+      lw.insert(lw.end(), m.run_weights(run), m.run_weights(run) + k);
+    }
+    out.put("link_body", lbody);
+    out.put("link_nodes", ln);
+    out.put("link_weights", lw);
+  }
   out.put_bool("first", m.first);
   out.put_value("max_wall_speed", m.max_wall_speed);
   const std::uint64_t counts[3] = {stats_.links, stats_.solid_cells, stats_.fallback_links};
@@ -1410,27 +1474,34 @@ void BounceBack::load_state(StateReader& in) {
     s.kstatic.clear();
     s.touch_set = s.lc_valid = false;
     s.touch_cells.clear();
+    // the wall velocities of the loaded links are not known to be zero (hydrodynamic_forces)
+    s.still = false;
   }
   std::vector<std::uint32_t> lbody;
   const std::size_t max_links = std::size_t(m.ncell) * 19;
   in.get_resize("link_body", lbody, max_links);
   const std::size_t nl = lbody.size();
-  m.ln.resize(3 * nl);
-  m.lw.resize(3 * nl);
-  in.get("link_nodes", m.ln);
-  in.get("link_weights", m.lw);
-  m.lbody.resize(nl);
+  // The loaded links' nodes and weights go to xln/xlw (the next update rebuilds the bodies'
+  // own arrays), in runs of one body.
+  m.xln.resize(3 * nl);
+  m.xlw.resize(3 * nl);
+  in.get("link_nodes", m.xln);
+  in.get("link_weights", m.xlw);
+  m.runs.clear();
   for (std::size_t l = 0; l < nl; ++l) {
     if (lbody[l] >= m.bodies.size())
       in.fail(fmt::format("bounce_back: link {} belongs to body {} of {}", l, lbody[l],
                           m.bodies.size()));
-    m.lbody[l] = std::uint16_t(lbody[l]);
     for (int k = 0; k < 3; ++k) {
-      const std::int32_t id = m.ln[3 * l + std::size_t(k)];
+      const std::int32_t id = m.xln[3 * l + std::size_t(k)];
       if (id < 0 || std::size_t(id) >= m.bodies[lbody[l]].nodes)
         in.fail(fmt::format("bounce_back: link {} names node {} of a body with {} nodes", l, id,
                             m.bodies[lbody[l]].nodes));
     }
+    if (!m.runs.empty() && m.runs.back().body == lbody[l])
+      m.runs.back().l1 = l + 1;
+    else
+      m.runs.push_back({l, l + 1, l, std::uint16_t(lbody[l]), true});
   }
   m.nlinks = nl;
   m.first = in.get_bool("first");
@@ -1534,7 +1605,8 @@ std::size_t BounceBack::memory_bytes() const {
        m.cand.capacity() * sizeof(detail::BounceBackState::Candidate);
   for (const auto* v : {&m.covered, &m.uncovered})
     b += v->capacity() * sizeof(SolidRec);
-  b += m.lbody.capacity() * 2 + m.ln.capacity() * 4 + m.lw.capacity() * 8;
+  b += m.runs.capacity() * sizeof(detail::BounceBackState::LinkRun) + m.xln.capacity() * 4 +
+       m.xlw.capacity() * 8;
   b += (m.re_rho.capacity() * 4 + m.re_cell.capacity()) * 8;
   for (const BodyState& s : m.bodies) {
     b += s.tris.capacity() * 4 + s.tv.capacity() * sizeof(Tri);
@@ -1550,7 +1622,7 @@ std::size_t BounceBack::memory_bytes() const {
       b += v->capacity() * sizeof(SolidRec);
     b += (s.cx.capacity() + s.cy.capacity() + s.cz.capacity()) * 8;
     b += (s.touch_cells.capacity() + s.lc_cell.capacity()) * 8 + s.lc_q.capacity() +
-         s.lc_ln.capacity() * 4 + s.lc_lw.capacity() * 8 +
+         s.bln.capacity() * 4 + s.blw.capacity() * 8 +
          s.lc_cand.capacity() * sizeof(detail::BounceBackCandidate);
   }
   return b;
