@@ -88,17 +88,20 @@ struct RawHit {
   double w[3];
 };
 
-/// A list that grows without shrinking: v.size() is the capacity, n the length (appending is a
-/// store, the growth out of line).
+/// A list that grows without shrinking: v.size() is the capacity (cached in cap: v.size()
+/// divides by sizeof(T)), n the length (appending is a store, the growth out of line).
 template <class T>
 struct Pool {
   std::vector<T> v;
-  std::size_t n = 0;
-  [[gnu::noinline]] void grow() { v.resize(std::max<std::size_t>(64, 2 * v.size())); }
+  std::size_t n = 0, cap = 0;
+  [[gnu::noinline]] void grow() {
+    v.resize(std::max<std::size_t>(64, 2 * v.size()));
+    cap = v.size();
+  }
   [[gnu::always_inline]] void append(const T& x) {
-    if (n == v.size()) [[unlikely]]
+    if (n == cap) [[unlikely]]
       grow();
-    v[n++] = x;
+    v.data()[n++] = x;
   }
   const T* begin() const { return v.data(); }
   const T* end() const { return v.data() + n; }
@@ -449,8 +452,39 @@ void raster_range(const detail::BounceBackState& m, const BodyState& s, std::siz
     qminus[f] = m.qdir[1 - d[0]][1 - d[1]][1 - d[2]];
   }
   const int nz = m.ext.nz;
+  // The hits' lattice segments are worked out in the vector lanes (LaneGeo) where they can be,
+  // for families 0-7 in lanes 0-7 (rasterise8) and family 8 in all lanes (rasterise_f8).
+  const int fam8[8] = {0, 1, 2, 3, 4, 5, 6, 7}, fam_f8[8] = {8, 8, 8, 8, 8, 8, 8, 8};
+  const auto geo8 = detail::raster_impl::make_lane_geo(fam8, qplus, qminus, m.ext.nx, m.ext.ny, nz);
+  const auto geo_f8 =
+      detail::raster_impl::make_lane_geo(fam_f8, qplus, qminus, m.ext.nx, m.ext.ny, nz);
   auto emit = [&](const Tri& tri, std::int32_t ti, int Fi, int U, int V, int side, double l0,
-                  double l1, double l2, double hs) {
+                  double l1, double l2, double hs, const detail::LinkAt* a) {
+    if (a) { // the segment from the vector lanes: the same records as below
+      if (Fi == 2 && zc) {
+        ZCross z;
+        z.col = (U - cols.X0) + cols.ncx * (V - cols.Y0);
+        z.tri = ti;
+        z.z = hs;
+        z.l1 = float(l1);
+        z.l2 = float(l2);
+        z.sign = side > 0 ? 1 : -1;
+        z.k = a->k;
+        zc->append(z);
+      }
+      if (!a->inz) return;
+      RawHit r;
+      r.cf = a->cf;
+      r.cs = a->cs;
+      r.tri = ti;
+      r.q = std::int8_t(a->q);
+      r.family = std::int8_t(Fi);
+      r.w[0] = l0;
+      r.w[1] = l1;
+      r.w[2] = l2;
+      out[Fi].append(r);
+      return;
+    }
     // exactly what tri_family<F> does with rasterise<F>'s Hit
     const detail::Family& f = detail::kFamilies[Fi];
     const int S0 = detail::first_above(hs, side, tri);
@@ -494,9 +528,9 @@ void raster_range(const detail::BounceBackState& m, const BodyState& s, std::siz
     const Tri& tri = s.tv[t];
     const auto ti = std::int32_t(t);
     const unsigned rest = detail::rasterise8(
-        tri, o, [&](int Fi, int U, int V, int side, double l0, double l1, double l2, double hs) {
-          emit(tri, ti, Fi, U, V, side, l0, l1, l2, hs);
-        });
+        tri, o, geo8,
+        [&](int Fi, int U, int V, int side, double l0, double l1, double l2, double hs,
+            const detail::LinkAt* a) { emit(tri, ti, Fi, U, V, side, l0, l1, l2, hs, a); });
     if (rest) [[unlikely]]
       ((rest >> F & 1 ? tri_family<int(F)>(m, tri, ti, out[F], zc, cols) : void()), ...);
   }
@@ -507,9 +541,10 @@ void raster_range(const detail::BounceBackState& m, const BodyState& s, std::siz
     for (int l = 0; l < n; ++l)
       tp[l] = &s.tv[g + std::size_t(l)];
     detail::rasterise_f8(
-        tp, n, o,
-        [&](int l, int U, int V, int side, double l0, double l1, double l2, double hs) {
-          emit(*tp[l], std::int32_t(g) + l, 8, U, V, side, l0, l1, l2, hs);
+        tp, n, o, geo_f8,
+        [&](int l, int U, int V, int side, double l0, double l1, double l2, double hs,
+            const detail::LinkAt* a) {
+          emit(*tp[l], std::int32_t(g) + l, 8, U, V, side, l0, l1, l2, hs, a);
         },
         [&](int l) { tri_family<8>(m, *tp[l], std::int32_t(g) + l, out[8], zc, cols); });
   }

@@ -25,6 +25,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #if defined(__AVX512F__) && defined(__AVX512VL__)
 #include <immintrin.h>
@@ -292,6 +293,45 @@ inline constexpr Lanes8 kLanes8 = make_lanes8();
 } // namespace raster_impl
 
 namespace raster_impl {
+/// What the caller needs besides a hit's weights: per lane the family's alpha, beta and d (so
+/// that p = U alpha + V beta + S d), the link direction for a hit whose normal points to larger
+/// s (qm, the direction -d into the solid) and to smaller s (qp, +d), and the box. With `on`
+/// (every cell index fits an int32) lanes8 works out each hit's lattice segment as the caller's
+/// scalar code would: S0 = ceil(s), Sf = S0, Ss = S0 - 1 for side +1 (the other way round for
+/// -1), the cells' coordinates, the z range, the periodic wrap in x and y and the cell index
+/// x + nx (y + ny z). All of it is integer arithmetic (exact); a hit whose s is an integer (or
+/// NaN: first_above's tie rule), or whose cells lie more than one period outside the box in x or
+/// y, is not done here (Cand::vec clear) and the caller does it the scalar way.
+/// Plain int arrays, loaded where they are used: a first version holding __m256i members built
+/// from such arrays came out wrong under GCC 12 -O3 (one member overwritten before its use;
+/// right with -fno-tree-vectorize or at -O2), which the --hash comparison caught.
+struct LaneGeo {
+  alignas(32) std::int32_t al[3][8], be[3][8], dd[3][8], qp[8], qm[8];
+  std::int32_t nx = 0, ny = 0, nz = 0;
+  bool on = false;
+};
+/// fam[l]: the family of lane l; qplus[F], qminus[F]: the directions +d, -d of family F.
+inline LaneGeo make_lane_geo(const int* fam, const int* qplus, const int* qminus, int nx, int ny,
+                             int nz) {
+  LaneGeo g;
+  for (int l = 0; l < 8; ++l) {
+    const Family& f = kFamilies[fam[l]];
+    for (int k = 0; k < 3; ++k) {
+      g.al[k][l] = f.alpha[k];
+      g.be[k][l] = f.beta[k];
+      g.dd[k][l] = f.d[k];
+    }
+    g.qp[l] = qplus[fam[l]];
+    g.qm[l] = qminus[fam[l]];
+  }
+  g.nx = nx;
+  g.ny = ny;
+  g.nz = nz;
+  g.on = nx > 0 && ny > 0 && nz > 0 &&
+         double(nx) * double(ny) * double(nz) <= double(std::numeric_limits<std::int32_t>::max());
+  return g;
+}
+
 /// Eight (triangle, family) pairs, one per lane: the candidate lines of every lane tested with
 /// exactly the arithmetic of rasterise<F> (the same operations in the same order, the same fused
 /// multiply-adds: the edge function fnmadd(dv, U - ua, du (V - va)), the sum E0 + E1 + E2), and
@@ -300,8 +340,12 @@ namespace raster_impl {
 struct Lanes8Out {
   struct Cand {
     alignas(64) double l0[8], l1[8], l2[8], s[8];
+    // The lattice segment of each hit (LaneGeo): the cells on the fluid and solid sides, the
+    // direction into the solid, S0 - 1 (S0 the first lattice point above the crossing), for the
+    // lanes `vec`; `inz`: both cells inside the z range (else the flat walls take the link).
+    alignas(32) std::int32_t cf[8], cs[8], q[8], k[8];
     int i, j;
-    unsigned hits, pos;
+    unsigned hits, pos, vec, inz;
   };
   Cand buf[16]; // candidate vectors with hits, in the order (V, U) ascending
   int nb = 0;
@@ -310,10 +354,65 @@ struct Lanes8Out {
   unsigned rest = 0; // lanes left to rasterise<F> (exact zero of an edge function: the
                      // perturbation decides; more than 4 x 4 candidate lines)
 };
+/// The lattice segments of the hits h of one candidate vector (see LaneGeo) into c.
+[[gnu::always_inline]] inline void lanes8_links(const LaneGeo& g, __m256i U, __m256i V, __m512d s,
+                                                __mmask8 h, __mmask8 pos, Lanes8Out::Cand& c) {
+  auto ld = [](const std::int32_t* x) {
+    return _mm256_load_si256(reinterpret_cast<const __m256i*>(x));
+  };
+  const __m256i nx = _mm256_set1_epi32(g.nx), ny = _mm256_set1_epi32(g.ny),
+                nz = _mm256_set1_epi32(g.nz);
+  constexpr int kUp = _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC;
+  const __m512d sc = _mm512_roundscale_pd(s, kUp);
+  // first_above: ceil(s) unless s == ceil(s) (a tie, or NaN): those lanes stay scalar
+  const __mmask8 plain = _mm512_cmp_pd_mask(sc, s, _CMP_NEQ_OQ);
+  const __m256i S0 = _mm512_cvttpd_epi32(sc);
+  const __m256i Sm1 = _mm256_sub_epi32(S0, _mm256_set1_epi32(1));
+  // side +1 (pos): fluid at larger s, Sf = S0, Ss = S0 - 1, q = -d; side -1 the other way
+  const __m256i Sf = _mm256_mask_blend_epi32(pos, Sm1, S0);
+  const __m256i Ss = _mm256_mask_blend_epi32(pos, S0, Sm1);
+  __m256i pf[3], ps[3];
+  for (int k = 0; k < 3; ++k) {
+    // alpha, beta, d in {-1, 0, 1}: sign(x, a) is x * a
+    const __m256i base =
+        _mm256_add_epi32(_mm256_sign_epi32(U, ld(g.al[k])), _mm256_sign_epi32(V, ld(g.be[k])));
+    const __m256i d = ld(g.dd[k]);
+    pf[k] = _mm256_add_epi32(base, _mm256_sign_epi32(Sf, d));
+    ps[k] = _mm256_add_epi32(base, _mm256_sign_epi32(Ss, d));
+  }
+  // 0 <= z < nz for both cells (unsigned compare)
+  const __mmask8 inz = _mm256_cmplt_epu32_mask(pf[2], nz) & _mm256_cmplt_epu32_mask(ps[2], nz);
+  // periodic wrap by one period (what wrap_cell's remainder gives for -n <= x < 2n)
+  __mmask8 wrapped = 0xff;
+  auto wrap = [&](__m256i& x, __m256i n) {
+    const __mmask8 lo = _mm256_cmplt_epi32_mask(x, _mm256_setzero_si256());
+    const __mmask8 hi = _mm256_cmpge_epi32_mask(x, n);
+    x = _mm256_mask_add_epi32(x, lo, x, n);
+    x = _mm256_mask_sub_epi32(x, hi, x, n);
+    wrapped &= _mm256_cmplt_epu32_mask(x, n);
+  };
+  wrap(pf[0], nx);
+  wrap(ps[0], nx);
+  wrap(pf[1], ny);
+  wrap(ps[1], ny);
+  auto cell = [&](const __m256i* p) {
+    return _mm256_add_epi32(
+        p[0], _mm256_mullo_epi32(nx, _mm256_add_epi32(p[1], _mm256_mullo_epi32(ny, p[2]))));
+  };
+  _mm256_store_si256(reinterpret_cast<__m256i*>(c.cf), cell(pf));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(c.cs), cell(ps));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(c.q),
+                     _mm256_mask_blend_epi32(pos, ld(g.qp), ld(g.qm)));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(c.k), Sm1);
+  c.vec = g.on ? unsigned(h & plain & (__mmask8(~inz) | wrapped)) : 0u;
+  c.inz = inz;
+}
+
 /// u, v, s: the vertices' coordinates per lane; neg[k]: lanes whose triangle runs edge k
 /// against the canonical order; valid: the lanes in use.
 [[gnu::always_inline]] inline void lanes8(const __m512d* u, const __m512d* v, const __m512d* sv,
-                                          const __mmask8* neg, __mmask8 valid, Lanes8Out& o) {
+                                          const __mmask8* neg, __mmask8 valid, Lanes8Out& o,
+                                          const LaneGeo& g) {
   o.nb = 0;
   o.keep = o.rest = 0;
   const __m512d nz = _mm512_set1_pd(-0.0);
@@ -396,11 +495,14 @@ struct Lanes8Out {
       _mm512_store_pd(c.l1, l1);
       _mm512_store_pd(c.l2, l2);
       _mm512_store_pd(c.l0, _mm512_sub_pd(_mm512_sub_pd(_mm512_set1_pd(1.0), l1), l2));
-      _mm512_store_pd(c.s, _mm512_fmadd_pd(l2, ds2, _mm512_fmadd_pd(l1, ds1, sv[0])));
+      const __m512d s = _mm512_fmadd_pd(l2, ds2, _mm512_fmadd_pd(l1, ds1, sv[0]));
+      _mm512_store_pd(c.s, s);
       c.i = i;
       c.j = j;
       c.hits = h;
       c.pos = p;
+      lanes8_links(g, _mm256_add_epi32(U0, _mm256_set1_epi32(i)),
+                   _mm256_add_epi32(V0, _mm256_set1_epi32(j)), s, h, p, c);
     }
   }
   o.keep = unsigned(lanes) & ~unsigned(zero);
@@ -408,14 +510,36 @@ struct Lanes8Out {
 }
 } // namespace raster_impl
 
+/// A hit's lattice segment as lanes8 found it (raster_impl::LaneGeo).
+struct LinkAt {
+  std::int64_t cf, cs; // cells on the fluid side and on the solid side
+  int q;               // direction from cf into cs
+  int k;               // S0 - 1
+  bool inz;            // both cells inside the z range
+};
+namespace raster_impl {
+template <class HitFn>
+[[gnu::always_inline]] inline void report(const Lanes8Out::Cand& c, int l, int U, int V,
+                                          HitFn& hit) {
+  const int side = (c.pos >> l & 1) ? 1 : -1;
+  if (c.vec >> l & 1) {
+    const LinkAt a{c.cf[l], c.cs[l], c.q[l], c.k[l], (c.inz >> l & 1) != 0};
+    hit(l, U, V, side, c.l0[l], c.l1[l], c.l2[l], c.s[l], &a);
+  } else {
+    hit(l, U, V, side, c.l0[l], c.l1[l], c.l2[l], c.s[l], static_cast<const LinkAt*>(nullptr));
+  }
+}
+} // namespace raster_impl
+
 /// Families 0-7 of triangle t at once, one family per lane (u and v as sums of +-x, +-y, +-z
 /// with the absent terms -0, which leaves every value as it is). Calls hit(F, U, V, side, l0,
-/// l1, l2, s) for every line of family F that pierces t, per family in the order of
-/// rasterise<F> (V ascending, then U ascending). Returns the families (bit F) left to
-/// rasterise<F> (their hits are not reported here).
+/// l1, l2, s, link) for every line of family F that pierces t, per family in the order of
+/// rasterise<F> (V ascending, then U ascending); link: the hit's lattice segment (g, LinkAt)
+/// or nullptr where lanes8 left it to the caller. Returns the families (bit F) left to
+/// rasterise<F> (their hits are not reported here). g: families 0-7 in lanes 0-7.
 template <class HitFn>
 [[gnu::always_inline]] inline unsigned rasterise8(const Tri& t, raster_impl::Lanes8Out& o,
-                                                  HitFn&& hit) {
+                                                  const raster_impl::LaneGeo& g, HitFn&& hit) {
   using raster_impl::kLanes8;
   const __m512d nz = _mm512_set1_pd(-0.0);
   __m512d u[3], v[3], sv[3];
@@ -435,25 +559,25 @@ template <class HitFn>
   const __mmask8 neg[3] = {__mmask8(t.id[2] < t.id[1] ? 0xff : 0),
                            __mmask8(t.id[0] < t.id[2] ? 0xff : 0),
                            __mmask8(t.id[1] < t.id[0] ? 0xff : 0)};
-  raster_impl::lanes8(u, v, sv, neg, 0xff, o);
+  raster_impl::lanes8(u, v, sv, neg, 0xff, o, g);
   for (int b = 0; b < o.nb; ++b) {
     const auto& c = o.buf[b];
     for (unsigned k = c.hits & o.keep; k; k &= k - 1) {
       const int l = __builtin_ctz(k);
-      hit(l, o.U0[l] + c.i, o.V0[l] + c.j, (c.pos >> l & 1) ? 1 : -1, c.l0[l], c.l1[l], c.l2[l],
-          c.s[l]);
+      raster_impl::report(c, l, o.U0[l] + c.i, o.V0[l] + c.j, hit);
     }
   }
   return o.rest;
 }
 
 /// Family 8 (d = (0,1,-1): u = x, v = -y - z, s = y) of up to 8 triangles t[0..n) at once, one
-/// triangle per lane. Calls hit(l, U, V, side, l0, l1, l2, s) for the hits of triangle l, the
-/// triangles in order, each in the order of rasterise<8>, and rest(l) in its place for a
-/// triangle left to rasterise<8>.
+/// triangle per lane. Calls hit(l, U, V, side, l0, l1, l2, s, link) for the hits of triangle l,
+/// the triangles in order, each in the order of rasterise<8>, and rest(l) in its place for a
+/// triangle left to rasterise<8>. g: family 8 in every lane.
 template <class HitFn, class RestFn>
 [[gnu::always_inline]] inline void
-rasterise_f8(const Tri* const* t, int n, raster_impl::Lanes8Out& o, HitFn&& hit, RestFn&& rest) {
+rasterise_f8(const Tri* const* t, int n, raster_impl::Lanes8Out& o, const raster_impl::LaneGeo& g,
+             HitFn&& hit, RestFn&& rest) {
   static_assert(kFamilies[8].a[0] == 1 && kFamilies[8].a[1] == 0 && kFamilies[8].a[2] == 0 &&
                     kFamilies[8].b[0] == 0 && kFamilies[8].b[1] == -1 && kFamilies[8].b[2] == -1 &&
                     kFamilies[8].e[1] == 1,
@@ -480,7 +604,7 @@ rasterise_f8(const Tri* const* t, int n, raster_impl::Lanes8Out& o, HitFn&& hit,
     v[i] = _mm512_sub_pd(_mm512_xor_pd(sv[i], nz), _mm512_load_pd(c[6 + i]));
   }
   const __mmask8 neg[3] = {ng[0], ng[1], ng[2]};
-  raster_impl::lanes8(u, v, sv, neg, __mmask8((1u << n) - 1), o);
+  raster_impl::lanes8(u, v, sv, neg, __mmask8((1u << n) - 1), o, g);
   for (int l = 0; l < n; ++l) {
     if (o.rest >> l & 1) {
       rest(l);
@@ -489,9 +613,7 @@ rasterise_f8(const Tri* const* t, int n, raster_impl::Lanes8Out& o, HitFn&& hit,
     if (!(o.keep >> l & 1)) continue;
     for (int b = 0; b < o.nb; ++b) {
       const auto& cb = o.buf[b];
-      if (cb.hits >> l & 1)
-        hit(l, o.U0[l] + cb.i, o.V0[l] + cb.j, (cb.pos >> l & 1) ? 1 : -1, cb.l0[l], cb.l1[l],
-            cb.l2[l], cb.s[l]);
+      if (cb.hits >> l & 1) raster_impl::report(cb, l, o.U0[l] + cb.i, o.V0[l] + cb.j, hit);
     }
   }
 }
