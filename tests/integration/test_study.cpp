@@ -190,3 +190,18 @@ TEST_CASE("regime rule: stationary, rolling, saltation, stopped after moving", "
   r = run([](double s) { return s; });
   CHECK(r.regime == "undetermined");
 }
+
+TEST_CASE("the shipped sweep files of the paper's study load, and every point's scene with them",
+          "[study][sweep]") {
+  Registry reg;
+  register_builtin_modules(reg);
+  const std::string dir = std::string(CAPSIM_SOURCE_DIR) + "/examples/paper/";
+  const std::map<std::string, std::size_t> runs = {
+      {"demo_sweep.yaml", 2}, {"demo_fig3.yaml", 3}, {"demo_fig5.yaml", 4}, {"demo_fig7.yaml", 5}};
+  for (const auto& [file, n] : runs) {
+    INFO(file);
+    const io::Sweep sw = io::load_sweep_file(dir + file, reg);
+    CHECK(sw.runs.size() == n);
+    CHECK(sw.scene == dir + "demo.yaml");
+  }
+}
