@@ -9,6 +9,8 @@ endif()
 foreach(ex ${EXAMPLES})
   execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/${ex} -B ${WORK_DIR}/${ex}
                           -G ${GENERATOR} -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DCMAKE_BUILD_TYPE=Release
+                          "-DCMAKE_CXX_FLAGS=${CXX_FLAGS}"
+                          "-DCMAKE_EXE_LINKER_FLAGS=${EXE_LINKER_FLAGS}"
                   RESULT_VARIABLE rc)
   if(rc)
     message(FATAL_ERROR "configuring examples/${ex} against the installed package failed")
