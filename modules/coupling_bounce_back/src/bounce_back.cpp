@@ -460,18 +460,21 @@ void raster_range(const detail::BounceBackState& m, const BodyState& s, std::siz
       detail::raster_impl::make_lane_geo(fam_f8, qplus, qminus, m.ext.nx, m.ext.ny, nz);
   auto emit = [&](const Tri& tri, std::int32_t ti, int Fi, int U, int V, int side, double l0,
                   double l1, double l2, double hs, const detail::LinkAt* a) {
+    // The z family's crossing of column (U, V) for the classification, with k the last cell
+    // below the crossing.
+    auto add_zcross = [&](int k) {
+      ZCross z;
+      z.col = (U - cols.X0) + cols.ncx * (V - cols.Y0);
+      z.tri = ti;
+      z.z = hs;
+      z.l1 = float(l1);
+      z.l2 = float(l2);
+      z.sign = side > 0 ? 1 : -1;
+      z.k = k;
+      zc->append(z);
+    };
     if (a) { // the segment from the vector lanes: the same records as below
-      if (Fi == 2 && zc) {
-        ZCross z;
-        z.col = (U - cols.X0) + cols.ncx * (V - cols.Y0);
-        z.tri = ti;
-        z.z = hs;
-        z.l1 = float(l1);
-        z.l2 = float(l2);
-        z.sign = side > 0 ? 1 : -1;
-        z.k = a->k;
-        zc->append(z);
-      }
+      if (Fi == 2 && zc) add_zcross(a->k);
       if (!a->inz) return;
       RawHit r;
       r.cf = a->cf;
@@ -488,17 +491,7 @@ void raster_range(const detail::BounceBackState& m, const BodyState& s, std::siz
     // exactly what tri_family<F> does with rasterise<F>'s Hit
     const detail::Family& f = detail::kFamilies[Fi];
     const int S0 = detail::first_above(hs, side, tri);
-    if (Fi == 2 && zc) {
-      ZCross z;
-      z.col = (U - cols.X0) + cols.ncx * (V - cols.Y0);
-      z.tri = ti;
-      z.z = hs;
-      z.l1 = float(l1);
-      z.l2 = float(l2);
-      z.sign = side > 0 ? 1 : -1;
-      z.k = S0 - 1;
-      zc->append(z);
-    }
+    if (Fi == 2 && zc) add_zcross(S0 - 1);
     int Ss, Sf, q;
     if (side > 0) {
       Sf = S0;

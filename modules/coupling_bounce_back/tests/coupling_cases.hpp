@@ -486,6 +486,19 @@ inline BreathingResult breathing_fit(const std::vector<double>& r) {
     b.decrement = std::log(peaks.front() / peaks.back()) / double(peaks.size() - 1);
   return b;
 }
+
+/// The fitted result of a breathing run's radius trace r(t), with the run's description.
+inline BreathingResult breathing_result(const std::vector<double>& r, std::vector<double>* trace,
+                                        double eps, double R, std::size_t N, double mass,
+                                        std::chrono::steady_clock::time_point t0) {
+  if (trace) *trace = r;
+  BreathingResult b = breathing_fit(r);
+  b.amp0 = eps * R;
+  b.total_mass = double(N) * mass;
+  b.Ri = R - 3.0;
+  b.seconds = seconds_since(t0);
+  return b;
+}
 /// Damped-sinusoid fit of the first `window` samples of r(t) (the ring-down right after the
 /// release): r = c0 + e^(-gamma t) (a cos omega t + b sin omega t), least squares; (c0, a, b)
 /// linear for given (omega, gamma), which are found on a grid refined three times around the
@@ -599,13 +612,7 @@ inline BreathingResult run_breathing(bool fluid, int n, double R, int sub, doubl
     }
     r.push_back(outer_mean_radius(nd, np));
   }
-  if (trace) *trace = r;
-  BreathingResult b = breathing_fit(r);
-  b.amp0 = eps * R;
-  b.total_mass = double(N) * mass;
-  b.Ri = R - 3.0;
-  b.seconds = seconds_since(t0);
-  return b;
+  return breathing_result(r, trace, eps, R, N, mass, t0);
 }
 /// What the fluid adds to the real shell in run_breathing_model, one term at a time.
 struct BreathingModelTerms {
@@ -849,13 +856,7 @@ inline BreathingResult run_breathing_model(const BreathingModelTerms& t, int n, 
     if (!t.explicit_coupling) m0 += h / 6.0 * (km[0] + 2 * km[1] + 2 * km[2] + km[3]);
     r.push_back(outer_mean_radius(nd, np));
   }
-  if (trace) *trace = r;
-  BreathingResult b = breathing_fit(r);
-  b.amp0 = eps * R;
-  b.total_mass = double(N) * mass;
-  b.Ri = R - 3.0;
-  b.seconds = seconds_since(t0);
-  return b;
+  return breathing_result(r, trace, eps, R, N, mass, t0);
 }
 } // namespace capsim::cbtest
 #endif

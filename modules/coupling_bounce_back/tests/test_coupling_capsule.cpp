@@ -93,8 +93,9 @@ TEST_CASE("Couette flow over a real lsm_substrate held in place matches the flat
 }
 #endif
 
-TEST_CASE("breathing of a fluid-filled capsule: crossing counts in vacuum and in fluid (the residual "
-          "after the ring-down)") {
+TEST_CASE(
+    "breathing of a fluid-filled capsule: crossing counts in vacuum and in fluid (the residual "
+    "after the ring-down)") {
   // R 6, subdivisions 2, k 0.05, M 3, amplitude 0.01 R, periodic 24^3 box. Crossing counts
   // over 3000 steps: in vacuum a mix of the breathing (0.070) and thickness (0.278) modes; in
   // fluid the breathing mode rings down within ~100 steps and the count measures the residual
