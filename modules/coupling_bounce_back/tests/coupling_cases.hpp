@@ -569,6 +569,16 @@ inline double trace_deviation(const std::vector<double>& a, const std::vector<do
     d = std::max(d, std::abs(a[i] - b[i]));
   return d / scale;
 }
+/// The breathing runs' shell: centred in an n^3 box, slightly off the lattice's symmetry.
+inline body::ShellParams breathing_shell(int n, double R, int sub, double k, double mass) {
+  body::ShellParams sp;
+  sp.center = {0.5 * (n - 1) + 0.013, 0.5 * (n - 1) - 0.021, 0.5 * (n - 1) + 0.007};
+  sp.radius = R;
+  sp.subdivisions = sub;
+  sp.k = k;
+  sp.integrator.mass = mass;
+  return sp;
+}
 /// Shell (3 layers, spacing 1.5) expanded radially by eps (all nodes scaled about the centre),
 /// released at rest; r(t) = mean distance of the outer layer from the centre of mass. fluid:
 /// in a fully periodic n^3 D3Q19 box (fluid inside and outside, initially at rest), else in
@@ -578,12 +588,7 @@ inline BreathingResult run_breathing(bool fluid, int n, double R, int sub, doubl
                                      double eps, std::int64_t steps,
                                      std::vector<double>* trace = nullptr) {
   const auto t0 = std::chrono::steady_clock::now();
-  body::ShellParams sp;
-  sp.center = {0.5 * (n - 1) + 0.013, 0.5 * (n - 1) - 0.021, 0.5 * (n - 1) + 0.007};
-  sp.radius = R;
-  sp.subdivisions = sub;
-  sp.k = k;
-  sp.integrator.mass = mass;
+  const body::ShellParams sp = breathing_shell(n, R, sub, k, mass);
   LbmD3Q19Params fp;
   fp.nx = fp.ny = fp.nz = n;
   fp.bottom_wall = fp.top_wall = false;
@@ -723,12 +728,7 @@ inline BreathingResult run_breathing_model(const BreathingModelTerms& t, int n, 
                                            double* v0_used = nullptr,
                                            std::vector<double>* trace = nullptr) {
   const auto t0 = std::chrono::steady_clock::now();
-  body::ShellParams sp;
-  sp.center = {0.5 * (n - 1) + 0.013, 0.5 * (n - 1) - 0.021, 0.5 * (n - 1) + 0.007};
-  sp.radius = R;
-  sp.subdivisions = sub;
-  sp.k = k;
-  sp.integrator.mass = mass;
+  const body::ShellParams sp = breathing_shell(n, R, sub, k, mass);
   body::LsmShell sh("capsule", sp);
   NodeSet& nd = sh.nodes();
   const std::size_t N = nd.size(), np = sh.nodes_per_layer();
