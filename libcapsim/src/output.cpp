@@ -16,6 +16,24 @@
 namespace capsim::io {
 
 namespace {
+// An EventTable as CSV: the header line ("name [unit]" columns) and the rows, 10 digits.
+std::string csv_header(const EventTable& t) {
+  std::string h;
+  for (std::size_t c = 0; c < t.columns.size(); ++c)
+    h += (c ? "," : "") + t.columns[c];
+  return h + '\n';
+}
+std::string csv_rows(const EventTable& t) {
+  const std::size_t nc = t.columns.size();
+  std::string block;
+  for (std::size_t r = 0; r + nc <= t.rows.size(); r += nc) {
+    for (std::size_t c = 0; c < nc; ++c)
+      block += fmt::format("{}{:.10g}", c ? "," : "", t.rows[r + c]);
+    block += '\n';
+  }
+  return block;
+}
+
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -128,17 +146,7 @@ void OutputWriter::write_adhesion_state(const Scheduler& s) const {
   for (std::size_t i = 0; i < sys.adhesion.size(); ++i) {
     sys.adhesion[i]->snapshot(table);
     if (table.columns.empty()) continue;
-    std::string csv;
-    for (std::size_t c = 0; c < table.columns.size(); ++c)
-      csv += (c ? "," : "") + table.columns[c];
-    csv += '\n';
-    const std::size_t nc = table.columns.size();
-    for (std::size_t r = 0; r + nc <= table.rows.size(); r += nc) {
-      for (std::size_t c = 0; c < nc; ++c)
-        csv += fmt::format("{}{:.10g}", c ? "," : "", table.rows[r + c]);
-      csv += '\n';
-    }
-    write_file_atomic(event_path(s, i, table.stream), csv);
+    write_file_atomic(event_path(s, i, table.stream), csv_header(table) + csv_rows(table));
   }
 }
 
@@ -420,21 +428,9 @@ void OutputWriter::write_events(const Scheduler& s) {
       if (!f) throw IoError("cannot write '" + path + "'");
       if (event_streams_.size() < sys.adhesion.size()) event_streams_.resize(sys.adhesion.size());
       event_streams_[i] = t.stream;
-      if (!append) {
-        std::string header;
-        for (std::size_t c = 0; c < t.columns.size(); ++c)
-          header += (c ? "," : "") + t.columns[c];
-        f << header << '\n';
-      }
+      if (!append) f << csv_header(t);
     }
-    const std::size_t nc = t.columns.size();
-    std::string block;
-    for (std::size_t r = 0; r + nc <= t.rows.size(); r += nc) {
-      for (std::size_t c = 0; c < nc; ++c)
-        block += fmt::format("{}{:.10g}", c ? "," : "", t.rows[r + c]);
-      block += '\n';
-    }
-    f << block;
+    f << csv_rows(t);
     f.flush();
   }
 }
