@@ -361,6 +361,23 @@ struct Columns {
   bool empty() const { return X0 > X1 || Y0 > Y1; }
 };
 
+/// Records a z-family crossing of column (U, V) at height zs for the column classification. k is
+/// the highest cell on the far side (walking down, below the crossing); normal up (side +1):
+/// walking down we enter the solid (sign +1), normal down: we leave it.
+[[gnu::always_inline]] inline void add_zcross(Pool<ZCross>& zc, const Columns& cols, int U, int V,
+                                              std::int32_t tri, double zs, double l1, double l2,
+                                              int side, int k) {
+  ZCross z;
+  z.col = (U - cols.X0) + cols.ncx * (V - cols.Y0);
+  z.tri = tri;
+  z.z = zs;
+  z.l1 = float(l1);
+  z.l2 = float(l2);
+  z.sign = side > 0 ? 1 : -1;
+  z.k = k;
+  zc.append(z);
+}
+
 Columns body_columns(const BodyState& s) {
   const auto& nd = s.body->nodes();
   double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
@@ -394,19 +411,8 @@ template <int F>
     // The segment (S0 - 1, S0) holds the crossing, S0 = first lattice point above it.
     const int S0 = detail::first_above(h.s, h.side, tri);
     if constexpr (F == 2) {
-      if (zc) {
-        ZCross z;
-        z.col = (h.U - cols.X0) + cols.ncx * (h.V - cols.Y0);
-        z.tri = t;
-        z.z = h.s;
-        z.l1 = float(h.l1);
-        z.l2 = float(h.l2);
-        // Normal up (side +1): walking down we enter the solid (+1); normal down: we leave
-        // it. The far side (below) is z < first lattice point above the crossing.
-        z.sign = h.side > 0 ? 1 : -1;
-        z.k = S0 - 1;
-        zc->append(z);
-      }
+      // The far side (below) is z < the first lattice point above the crossing.
+      if (zc) add_zcross(*zc, cols, h.U, h.V, t, h.s, h.l1, h.l2, h.side, S0 - 1);
     }
     int Ss, Sf, q;
     if (h.side > 0) { // fluid at larger s
@@ -460,21 +466,8 @@ void raster_range(const detail::BounceBackState& m, const BodyState& s, std::siz
       detail::raster_impl::make_lane_geo(fam_f8, qplus, qminus, m.ext.nx, m.ext.ny, nz);
   auto emit = [&](const Tri& tri, std::int32_t ti, int Fi, int U, int V, int side, double l0,
                   double l1, double l2, double hs, const detail::LinkAt* a) {
-    // The z family's crossing of column (U, V) for the classification, with k the last cell
-    // below the crossing.
-    auto add_zcross = [&](int k) {
-      ZCross z;
-      z.col = (U - cols.X0) + cols.ncx * (V - cols.Y0);
-      z.tri = ti;
-      z.z = hs;
-      z.l1 = float(l1);
-      z.l2 = float(l2);
-      z.sign = side > 0 ? 1 : -1;
-      z.k = k;
-      zc->append(z);
-    };
     if (a) { // the segment from the vector lanes: the same records as below
-      if (Fi == 2 && zc) add_zcross(a->k);
+      if (Fi == 2 && zc) add_zcross(*zc, cols, U, V, ti, hs, l1, l2, side, a->k);
       if (!a->inz) return;
       RawHit r;
       r.cf = a->cf;
@@ -491,7 +484,7 @@ void raster_range(const detail::BounceBackState& m, const BodyState& s, std::siz
     // exactly what tri_family<F> does with rasterise<F>'s Hit
     const detail::Family& f = detail::kFamilies[Fi];
     const int S0 = detail::first_above(hs, side, tri);
-    if (Fi == 2 && zc) add_zcross(S0 - 1);
+    if (Fi == 2 && zc) add_zcross(*zc, cols, U, V, ti, hs, l1, l2, side, S0 - 1);
     int Ss, Sf, q;
     if (side > 0) {
       Sf = S0;
@@ -1343,17 +1336,16 @@ void BounceBack::hydrodynamic_forces(const StepInfo& step, const BoundaryLinks& 
     const std::int32_t* ids = m.run_nodes(run);
     const double* lws = m.run_weights(run);
     const bool wall = !(s.still && wall_mass != 0.0);
-    if (dt == 1.0) { // x / 1 == x exactly
+    auto with_wall = [&](auto unit_dt) {
       if (wall)
-        spread(std::true_type{}, std::true_type{}, run.l0, run.l1, ids, lws, fc);
+        spread(unit_dt, std::true_type{}, run.l0, run.l1, ids, lws, fc);
       else
-        spread(std::true_type{}, std::false_type{}, run.l0, run.l1, ids, lws, fc);
-    } else {
-      if (wall)
-        spread(std::false_type{}, std::true_type{}, run.l0, run.l1, ids, lws, fc);
-      else
-        spread(std::false_type{}, std::false_type{}, run.l0, run.l1, ids, lws, fc);
-    }
+        spread(unit_dt, std::false_type{}, run.l0, run.l1, ids, lws, fc);
+    };
+    if (dt == 1.0) // x / 1 == x exactly
+      with_wall(std::true_type{});
+    else
+      with_wall(std::false_type{});
   }
   stats_.mass_wall += wall_mass * stats_.rho_ref;
   const bool avg = p_.average_two_steps;
