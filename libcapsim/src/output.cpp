@@ -200,10 +200,8 @@ std::string from_bytes(const std::vector<std::uint8_t>& b) {
 }
 } // namespace
 
-namespace {
-/// Columns of a CSV file with "name [unit]" headers, by name without the unit.
-std::vector<std::vector<double>> read_columns(const std::string& path,
-                                              const std::vector<std::string>& names) {
+std::vector<std::vector<double>> read_csv_columns(const std::string& path,
+                                                  const std::vector<std::string>& names) {
   std::vector<std::vector<double>> out(names.size());
   std::ifstream in(path);
   std::string line;
@@ -233,6 +231,7 @@ std::vector<std::vector<double>> read_columns(const std::string& path,
   return out;
 }
 
+namespace {
 nlohmann::json study_summary(const StudyOutputs& st, const std::string& dir, bool completed) {
   using nlohmann::json;
   json j = json::object();
@@ -244,7 +243,7 @@ nlohmann::json study_summary(const StudyOutputs& st, const std::string& dir, boo
   j["quantities"] = q;
   j["capsule"] = st.capsule;
   j["floor_z"] = st.floor_z;
-  const auto cols = read_columns(dir + "/timeseries.csv", {"step", st.capsule + ".com_x"});
+  const auto cols = read_csv_columns(dir + "/timeseries.csv", {"step", st.capsule + ".com_x"});
   if (cols[0].empty()) {
     j["regime"] = "undetermined";
     j["regime_reason"] = "timeseries.csv has no rows with " + st.capsule + ".com_x";

@@ -87,41 +87,29 @@ study: {capsule: capsule, substrate: substrate, adhesion: glue, shear_rate: 1.0,
   s.run(scene.run.steps, &out);
   CHECK(std::filesystem::exists(dir + "/profiles.csv"));
   // The bond count at step 40, from timeseries.csv.
-  std::ifstream ts(dir + "/timeseries.csv");
-  std::string line;
-  std::getline(ts, line);
-  std::size_t col = 0, c = 0;
-  for (std::size_t p = 0, q; p != std::string::npos; p = q == std::string::npos ? q : q + 1, ++c) {
-    q = line.find(',', p);
-    if (line.compare(p, 11, "glue.bonds ") == 0) col = c;
-  }
-  REQUIRE(col > 0);
+  const auto ts = io::read_csv_columns(dir + "/timeseries.csv", {"step", "glue.bonds"});
   double bonds_at_40 = -1;
-  while (std::getline(ts, line)) {
-    if (line.rfind("40,", 0) != 0) continue;
-    std::size_t p = 0;
-    for (std::size_t k = 0; k < col; ++k)
-      p = line.find(',', p) + 1;
-    bonds_at_40 = std::stod(line.substr(p));
-  }
+  for (std::size_t r = 0; r < ts[0].size(); ++r)
+    if (ts[0][r] == 40) bonds_at_40 = ts[1][r];
   REQUIRE(bonds_at_40 > 0);
   std::ifstream bs(dir + "/glue.bond_state.csv");
   REQUIRE(bs.good());
+  std::string line;
   std::getline(bs, line);
   CHECK(line.rfind("dx [dx],dy [dx],r [dx],length [dx],tension", 0) == 0);
-  long rows = 0;
-  while (std::getline(bs, line)) {
-    std::vector<double> v;
-    for (std::size_t p = 0; p <= line.size();) {
-      const std::size_t q = std::min(line.find(',', p), line.size());
-      v.push_back(std::stod(line.substr(p, q - p)));
-      p = q + 1;
-    }
-    REQUIRE(v.size() == 9);
-    CHECK(v[3] > 0);                           // length
-    CHECK(v[5] > 0);                           // k_r dt
-    CHECK(v[6] == Approx(-std::expm1(-v[5]))); // w_r = 1 - exp(-k_r dt), eq. 6
-    ++rows;
+  const auto b = io::read_csv_columns(
+      dir + "/glue.bond_state.csv",
+      {"length", "kr_dt", "w_r", "dx", "dy", "r", "tension", "capsule_node", "substrate_node"});
+  const long rows = long(b[0].size());
+  for (long r = 0; r < rows; ++r) {
+    const auto k = std::size_t(r);
+    bool complete = true; // all 9 values of the row present (a short row reads as NaN)
+    for (const auto& col : b)
+      complete = complete && std::isfinite(col[k]);
+    REQUIRE(complete);
+    CHECK(b[0][k] > 0);                              // length
+    CHECK(b[1][k] > 0);                              // k_r dt
+    CHECK(b[2][k] == Approx(-std::expm1(-b[1][k]))); // w_r = 1 - exp(-k_r dt), eq. 6
   }
   CHECK(double(rows) == bonds_at_40);
   std::filesystem::remove_all(dir);

@@ -102,4 +102,9 @@ private:
   void write_adhesion_state(const Scheduler& s) const;
 };
 
+/// Columns of a CSV file the outputs write ("name [unit]" headers), looked up by name without
+/// the unit, in the order of `names`. All empty if the file cannot be read or a name is missing.
+std::vector<std::vector<double>> read_csv_columns(const std::string& path,
+                                                  const std::vector<std::string>& names);
+
 } // namespace capsim::io
