@@ -10,6 +10,19 @@
 
 using namespace capsim::cbtest;
 
+namespace {
+/// The shell arguments shared by the capsule and breathing commands: "n R subdivisions k mass
+/// steps" at argv[2..7].
+struct ShellArgs {
+  int n, sub, steps;
+  double R, k, mass;
+};
+ShellArgs shell_args(char** argv) {
+  return {std::atoi(argv[2]), std::atoi(argv[4]), std::atoi(argv[7]),
+          std::atof(argv[3]), std::atof(argv[5]), std::atof(argv[6])};
+}
+} // namespace
+
 int main(int argc, char** argv) {
   const std::string what = argc > 1 ? argv[1] : "all";
   if (what == "dragtrace") {
@@ -115,8 +128,7 @@ int main(int argc, char** argv) {
       std::cout << "usage: capsule n R subdivisions k mass steps [average] [guard]\n";
       return 2;
     }
-    const int n = std::atoi(argv[2]), sub = std::atoi(argv[4]), steps = std::atoi(argv[7]);
-    const double R = std::atof(argv[3]), k = std::atof(argv[5]), mass = std::atof(argv[6]);
+    const auto [n, sub, steps, R, k, mass] = shell_args(argv);
     const bool avg = argc > 8 ? std::atoi(argv[8]) != 0 : true;
     const bool guard = argc > 9 ? std::atoi(argv[9]) != 0 : true;
     try {
@@ -134,8 +146,11 @@ int main(int argc, char** argv) {
   }
   if (what == "breathing") {
     // breathing n R subdivisions k mass steps [trace]: trace writes "step r_vacuum r_fluid"
-    const int n = std::atoi(argv[2]), sub = std::atoi(argv[4]), steps = std::atoi(argv[7]);
-    const double R = std::atof(argv[3]), k = std::atof(argv[5]), mass = std::atof(argv[6]);
+    if (argc < 8) {
+      std::cout << "usage: breathing n R subdivisions k mass steps [trace file]\n";
+      return 2;
+    }
+    const auto [n, sub, steps, R, k, mass] = shell_args(argv);
     std::vector<double> tr[2];
     for (bool fl : {false, true}) {
       const auto b = run_breathing(fl, n, R, sub, k, mass, 0.01, steps, &tr[fl]);
@@ -162,8 +177,7 @@ int main(int argc, char** argv) {
       std::cout << "usage: breathing_model n R subdivisions k mass steps [lbm_n] [window]\n";
       return 2;
     }
-    const int n = std::atoi(argv[2]), sub = std::atoi(argv[4]), steps = std::atoi(argv[7]);
-    const double R = std::atof(argv[3]), k = std::atof(argv[5]), mass = std::atof(argv[6]);
+    const auto [n, sub, steps, R, k, mass] = shell_args(argv);
     const int lbm_n = argc > 8 ? std::atoi(argv[8]) : 0;
     const std::size_t window = argc > 9 ? std::size_t(std::atoi(argv[9])) : 120;
     const double eps = 0.01;
