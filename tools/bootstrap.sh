@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # capsim set-up on a fresh Debian 12 machine: install what is missing (apt-get), build in
 # Release, then either run the default demo scene (`demo`) or the test suite (`test`).
-#   bash tools/bootstrap.sh demo     # build + the demo study (two regimes), outputs in out/demo/
+#   bash tools/bootstrap.sh demo     # build + the demo study (Fig. 3 shear rates), outputs in out/demo/
 #   bash tools/bootstrap.sh test     # build + default test suite (ctest -LE long)
 set -euo pipefail
 mode="${1:-demo}"
