@@ -343,6 +343,8 @@ const Schema& BellParams::schema() {
     sc.boolean("cut_at_r_cut", false,
                "a bond stretched to r >= r_cut breaks in that step (default: it keeps pulling "
                "until it ruptures by eq. 4)");
+    sc.boolean("repel_bonded", true,
+               "the repulsion (eq. 3) acts on bonded pairs too (false: on unbonded pairs only)");
     return sc;
   }();
   return s;
@@ -361,6 +363,7 @@ BellParams BellParams::from(const ParamSet& p) {
   b.l_s = p.real("l_s");
   b.rupture_buffer = p.integer("rupture_buffer");
   b.cut_at_r_cut = p.boolean("cut_at_r_cut");
+  b.repel_bonded = p.boolean("repel_bonded");
   return b;
 }
 
@@ -379,6 +382,7 @@ void BellParams::validate(const std::string& key_path) const {
   put("l_s", l_s);
   put("rupture_buffer", rupture_buffer);
   put("cut_at_r_cut", cut_at_r_cut);
+  put("repel_bonded", repel_bonded);
   if (!std::isfinite(r_cut()))
     throw ConfigError(key_path + ".r_cut_factor", fmt::format("{}", r_cut_factor),
                       "r_cut_factor * l_eq finite", "1", "cut-off overflows");
@@ -640,6 +644,7 @@ void BellAdhesion::process_chunk(Chunk& c, std::size_t begin, std::size_t end, c
   const double kappa = params_.kappa, l_eq = params_.l_eq, rc = params_.r_cut();
   const double u_s = repulsion_.u_s, l_s = repulsion_.l_s, us_ls = repulsion_.u_s / repulsion_.l_s,
                shift = repulsion_.cached_shift, neg_inv_ls = -1.0 / repulsion_.l_s;
+  const double rep_bonded = params_.repel_bonded ? 1.0 : 0.0; // repulsion weight, bonded pair
   const double sens = rates_.s, log_kr_dt0 = rates_.log_k_off + log_dt_; // log k_r dt at l_eq
   const auto st = static_cast<std::uint64_t>(step.step);
 
@@ -731,7 +736,8 @@ void BellAdhesion::process_chunk(Chunk& c, std::size_t begin, std::size_t end, c
         const double x0 = r * neg_inv_ls;
         const double e = exp_simd(std::fma(std::fma(x0, l_s, r), neg_inv_ls, x0));
         const double ext = r - l_eq;
-        const double f = us_ls * e - (bonded ? kappa * ext : 0.0);
+        const double w_rep = bonded ? rep_bonded : 1.0; // repulsion weight of this pair
+        const double f = w_rep * us_ls * e - (bonded ? kappa * ext : 0.0);
         const double g = r2 > 0 ? f / r : 0.0; // coincident nodes: no direction, no force
         const double gx = g * dxv[q], gy = g * dyv[q], gz = g * dzv[q];
         fx += gx;
@@ -740,7 +746,8 @@ void BellAdhesion::process_chunk(Chunk& c, std::size_t begin, std::size_t end, c
         ox[q] = -gx;
         oy[q] = -gy;
         oz[q] = -gz;
-        e_sum += (valid ? u_s * e - shift : 0.0) + (bonded ? 0.5 * kappa * ext * ext : 0.0);
+        e_sum +=
+            (valid ? w_rep * (u_s * e - shift) : 0.0) + (bonded ? 0.5 * kappa * ext * ext : 0.0);
         l_sum += bonded ? r : 0.0;
         // The bond's remaining hazard after this step (E - H, minus k_r(r) dt).
         const double h_old = bonded ? hold[bk] : 0.0;
@@ -992,6 +999,7 @@ void BellAdhesion::evaluate_energy_only() {
     const auto i = std::size_t(bond_a_[k]), j = std::size_t(bond_b_[k]);
     const double r = std::hypot(an.x[i] - bn.x[j], an.y[i] - bn.y[j], an.z[i] - bn.z[j]);
     e += 0.5 * params_.kappa * (r - params_.l_eq) * (r - params_.l_eq);
+    if (!params_.repel_bonded) e -= repulsion_.energy(r); // counted above with the pairs in range
     tension += params_.kappa * (r - params_.l_eq);
     length += r;
   }

@@ -330,6 +330,28 @@ TEST_CASE("cut_at_r_cut: a bond stretched past r_cut pulls in that step, then br
   CHECK_FALSE(BellParams{}.cut_at_r_cut);
 }
 
+TEST_CASE("repel_bonded false: a bonded pair feels its spring alone, an unbonded one repels") {
+  BellParams p{};
+  p.k_off = 0;
+  p.k_on = 0;
+  p.repel_bonded = false;
+  const double r = 2.6;
+  const double us = p.u_s_over_kappa * p.kappa;
+  const double f_rep = us / p.l_s * std::exp(-r / p.l_s);
+  OnePair s(p, r);
+  s.step(0); // unbonded: the repulsion as before
+  CHECK(s.a.nodes().fz[0] == Approx(f_rep).epsilon(1e-14));
+  const std::vector<std::int32_t> one{0};
+  s.bell.set_bonds(one, one); // the energy of a set bond list (no force pass)
+  CHECK(s.bell.energy() == Approx(0.5 * p.kappa * (r - p.l_eq) * (r - p.l_eq)).epsilon(1e-13));
+  s.step(1);
+  CHECK(s.a.nodes().fz[0] == Approx(-p.kappa * (r - p.l_eq)).epsilon(1e-14));
+  CHECK(s.b.nodes().fz[0] == Approx(p.kappa * (r - p.l_eq)).epsilon(1e-14));
+  CHECK(s.bell.energy() == Approx(0.5 * p.kappa * (r - p.l_eq) * (r - p.l_eq)).epsilon(1e-13));
+  // The default repels bonded pairs too (the test above).
+  CHECK(BellParams{}.repel_bonded);
+}
+
 TEST_CASE("extreme stretch ruptures at once and leaves no NaN") {
   BellParams p{};
   OnePair s(p, 2.0);

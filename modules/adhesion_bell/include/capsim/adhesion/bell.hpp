@@ -95,6 +95,9 @@ struct BellParams {
   /// true: a bond stretched to r >= r_cut breaks in that step (pair-list reading of the paper);
   /// false (default): it keeps pulling until its Bell hazard runs out.
   bool cut_at_r_cut = false;
+  /// true (default): the repulsion of eq. 3 acts on every pair within r_cut, bonded or not;
+  /// false: only on unbonded pairs (a bonded pair feels its spring alone).
+  bool repel_bonded = true;
 
   double r_cut() const { return r_cut_factor * l_eq; }
   static const Schema& schema();
