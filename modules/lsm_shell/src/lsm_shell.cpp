@@ -198,6 +198,9 @@ Schema lsm_shell_schema() {
            "time integrator: rk4 (paper, 4th order) or verlet (velocity Verlet, 2nd order)");
   s.integer("substeps", 1, 1, 100000, "", "integrator sub-steps per fluid step");
   s.real("damping", 0.0, 0.0, 1e6, "m/dt", "velocity damping gamma: force -gamma*v (0: none)");
+  s.real("internal_damping", 0.0, 0.0, 1e6, "m/dt",
+         "damping of the velocity relative to the shell's rigid motion: force "
+         "-gamma_int*(v - V - Omega x r) (0: none); no drag on translation or rotation");
   return s;
 }
 
@@ -213,6 +216,7 @@ ShellParams lsm_shell_params(const ParamSet& p, const std::string& path) {
   r.integrator.method = solid::parse_method(p.text("integrator"));
   r.integrator.substeps = static_cast<int>(p.integer("substeps"));
   r.integrator.damping = p.real("damping");
+  r.integrator.internal_damping = p.real("internal_damping");
   const double inner = r.radius - (r.layers - 1) * r.layer_spacing;
   if (inner <= 0.0)
     throw ConfigError(path.empty() ? "layer_spacing" : path + ".layer_spacing",
@@ -232,7 +236,8 @@ std::size_t lsm_shell_memory_estimate(const ShellParams& p) {
   const std::size_t L = std::size_t(p.layers);
   const std::size_t nodes = per * L;
   const std::size_t springs = L * edges + (L - 1) * (per + 2 * edges);
-  return nodes * (9 * sizeof(double) + 1) + nodes * 15 * sizeof(double) +
+  const std::size_t work = p.integrator.internal_damping > 0 ? 18 : 15; // integrator arrays
+  return nodes * (9 * sizeof(double) + 1) + nodes * work * sizeof(double) +
          springs * (2 * sizeof(std::int32_t) + 2 * sizeof(double)) +
          (nodes + 1) * sizeof(std::int32_t) +
          2 * springs * (sizeof(std::int32_t) + 2 * sizeof(double)) +

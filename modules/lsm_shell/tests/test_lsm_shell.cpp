@@ -344,6 +344,86 @@ TEST_CASE("observables: rigid translation and rotation are recovered", "[lsm_she
   CHECK(get("e_elastic") == 0.0);
 }
 
+TEST_CASE("internal damping leaves rigid motion alone and damps deformation", "[lsm_shell]") {
+  // A spinning, translating shell: with internal damping it moves as without any damping
+  // (plain damping would slow it); a breathing shell loses its energy.
+  auto shell = [](double gamma, double gamma_int) {
+    ShellParams p = small_shell(2, 1e-3);
+    p.integrator.damping = gamma;
+    p.integrator.internal_damping = gamma_int;
+    return LsmShell("capsule", p);
+  };
+  auto observe = [](LsmShell& s, const std::string& name) {
+    Observables o;
+    o.set_prefix("capsule.");
+    s.observe(o);
+    for (std::size_t i = 0; i < o.names().size(); ++i)
+      if (o.names()[i] == "capsule." + name) return o.values()[i];
+    FAIL("missing observable " << name);
+    return 0.0;
+  };
+  auto run = [](LsmShell& s, int steps) {
+    for (int k = 0; k < steps; ++k) {
+      s.nodes().clear_forces();
+      s.advance(StepInfo{k, 1.0, 1});
+    }
+  };
+  const Eigen::Vector3d V(1e-3, -2e-3, 5e-4), W(1e-4, 2e-4, -3e-4);
+  auto spin = [&](LsmShell& s) {
+    NodeSet& n = s.nodes();
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const Eigen::Vector3d v = V + W.cross(Eigen::Vector3d(n.x[i], n.y[i], n.z[i]));
+      n.vx[i] = v[0];
+      n.vy[i] = v[1];
+      n.vz[i] = v[2];
+    }
+  };
+  LsmShell free_shell = shell(0, 0), internal = shell(0, 0.05), plain = shell(0.05, 0);
+  for (LsmShell* s : {&free_shell, &internal, &plain}) {
+    spin(*s);
+    run(*s, 200);
+  }
+  auto angular_momentum = [](const LsmShell& s) {
+    const NodeSet& n = s.nodes();
+    Eigen::Vector3d L = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < n.size(); ++i)
+      L += Eigen::Vector3d(n.x[i], n.y[i], n.z[i])
+               .cross(Eigen::Vector3d(n.vx[i], n.vy[i], n.vz[i]));
+    return L;
+  };
+  // Momentum and angular momentum as without damping (the spin's small centrifugal
+  // oscillation is a deformation: it is damped, so omega and the energy differ slightly).
+  for (const char* q : {"vcom_x", "vcom_y", "vcom_z"})
+    CHECK(observe(internal, q) == Approx(observe(free_shell, q)).epsilon(1e-10));
+  const Eigen::Vector3d L0 = angular_momentum(free_shell), L1 = angular_momentum(internal);
+  // (v_rigid is held over the step while the RK4 stages move: an O(dt) torque, 7e-6 here)
+  CHECK((L1 - L0).norm() < 1e-4 * L0.norm());
+  CHECK(observe(internal, "e_kinetic") == Approx(observe(free_shell, "e_kinetic")).epsilon(1e-3));
+  CHECK(observe(plain, "e_kinetic") < 1e-3 * observe(free_shell, "e_kinetic"));
+
+  // Breathing: radial velocity 1e-3 on every node (no rigid part).
+  auto breathe = [](LsmShell& s) {
+    NodeSet& n = s.nodes();
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const double r = std::hypot(n.x[i], n.y[i], n.z[i]);
+      n.vx[i] = 1e-3 * n.x[i] / r;
+      n.vy[i] = 1e-3 * n.y[i] / r;
+      n.vz[i] = 1e-3 * n.z[i] / r;
+    }
+  };
+  LsmShell b0 = shell(0, 0), b1 = shell(0, 0.01);
+  double e0 = 0;
+  for (LsmShell* s : {&b0, &b1}) {
+    breathe(*s);
+    e0 = observe(*s, "e_kinetic");
+    run(*s, 1000);
+  }
+  const double left0 = observe(b0, "e_kinetic") + observe(b0, "e_elastic");
+  const double left1 = observe(b1, "e_kinetic") + observe(b1, "e_elastic");
+  CHECK(left0 == Approx(e0).epsilon(1e-3)); // undamped: RK4 keeps the energy
+  CHECK(left1 < 1e-3 * e0); // 1000 steps at gamma_int/M = 0.01: ~e^-10
+}
+
 TEST_CASE("registry: schema, defaults, bad parameters and memory estimate", "[lsm_shell]") {
   Registry reg;
   modules::register_lsm_shell(reg);

@@ -67,10 +67,10 @@ struct RegimeRule {
   std::int64_t start_step = 0;    ///< first step with the flow on
   std::int64_t window = 45000;    ///< window length [steps]
   double moving_velocity = 0;     ///< a window moves if its mean velocity exceeds this [dx/dt]
-  double min_displacement = 0.25; ///< ... and its displacement exceeds this [dx]
+  double min_displacement = 0.01; ///< ... and its displacement exceeds this [dx]
   /// ... and its displacement exceeds this many RMS residuals of x about its least-squares line
   /// over the window's rows (the jiggle of a bound capsule; needs >= 3 rows, else not applied)
-  double noise_factor = 0;
+  double noise_factor = 3; ///< (the defaults are those of study.regime_* in the schema)
 };
 struct RegimeResult {
   std::string regime;       ///< "stationary", "saltation", "rolling" or "undetermined"

@@ -1,13 +1,19 @@
 // capsim/solid/integrator.hpp -- time integrators for lattice-spring solids (header-only).
 //
 // Newton's equations for the nodes of an ElasticBody,
-//     M dv/dt = F_int(x) + F_ext - gamma v,   dx/dt = v,
+//     M dv/dt = F_int(x) + F_ext - gamma v - gamma_int (v - v_rigid),   dx/dt = v,
 // integrated over one fluid step h = StepInfo::dt, optionally sub-cycled n times (step h/n).
 // F_int is the spring force, re-evaluated at every stage through a force functor
 //     force(const double* x, const double* y, const double* z, double* fx, double* fy, double* fz)
 // that OVERWRITES f with the internal force at the given positions. F_ext (the NodeSet's
 // accumulator: hydrodynamic, adhesion) is held fixed over the fluid step. Fixed nodes keep
 // their position and have zero velocity.
+//
+// Internal damping gamma_int acts on the velocity relative to the body's rigid motion,
+// v_rigid,i = V + Omega x (x_i - X) (centre of mass X, its velocity V, Omega = I^-1 L from
+// the free nodes at the start of each sub-step): it damps deformation but exerts no net force
+// or torque on the rigid motion of that state, so it does not drag a translating or rolling
+// body (unlike gamma). v_rigid is held over the sub-step.
 //
 //  - RK4 (classical 4-stage Runge-Kutta, the paper's choice, sec. 2.3): 4 force evaluations per
 //    sub-step, 4th order, stable for omega*h < 2*sqrt(2) = 2.83 on a harmonic oscillator; its
@@ -67,6 +73,7 @@ struct Settings {
   int substeps = 1;     ///< sub-steps per fluid step
   double mass = 1.0;    ///< node mass M
   double damping = 0.0; ///< gamma [M/dt]
+  double internal_damping = 0.0; ///< gamma_int [M/dt]: on the velocity relative to rigid motion
   int threads = 1;      ///< OpenMP threads for the update loops
 };
 
@@ -75,14 +82,17 @@ struct Workspace {
   std::vector<double> x0, y0, z0, vx0, vy0, vz0; ///< state at the start of the sub-step
   std::vector<double> ax, ay, az, bx, by, bz;    ///< RK4 accumulators (positions, velocities)
   std::vector<double> fx, fy, fz;                ///< internal force of the current stage
-  bool verlet_force_valid = false;               ///< fx..fz hold F_int at positions x0..z0
+  std::vector<double> rx, ry, rz; ///< gamma_int v_rigid (allocated only with internal damping)
+  bool verlet_force_valid = false; ///< fx..fz hold F_int at positions x0..z0
 
-  void resize(std::size_t n) {
+  void resize(std::size_t n, bool internal_damping = false) {
     for (auto* v : {&x0, &y0, &z0, &vx0, &vy0, &vz0, &ax, &ay, &az, &bx, &by, &bz, &fx, &fy, &fz})
       v->assign(n, 0.0);
+    for (auto* v : {&rx, &ry, &rz})
+      v->assign(internal_damping ? n : 0, 0.0);
     verlet_force_valid = false;
   }
-  std::size_t memory_bytes() const { return 15 * x0.size() * sizeof(double); }
+  std::size_t memory_bytes() const { return (15 * x0.size() + 3 * rx.size()) * sizeof(double); }
 };
 
 namespace detail {
@@ -91,10 +101,10 @@ namespace detail {
 // (nodes.x, nodes.v); accumulate with weight w; move the stage state to x0 + c*h*k.
 // last: final combination x = x0 + h/6 (sum), v = v0 + h/6 (sum).
 // Kept as a plain loop over __restrict pointers so that it vectorises.
-template <bool first, bool last>
+template <bool first, bool last, bool rigid>
 void rk4_stage_range(NodeSet& n, Workspace& w, double h, double c, double weight, const Settings& s,
                      std::ptrdiff_t begin, std::ptrdiff_t end) {
-  const double inv_m = 1.0 / s.mass, g = s.damping;
+  const double inv_m = 1.0 / s.mass, g = s.damping + s.internal_damping;
   double* __restrict x = n.x.data();
   double* __restrict y = n.y.data();
   double* __restrict z = n.z.data();
@@ -114,6 +124,9 @@ void rk4_stage_range(NodeSet& n, Workspace& w, double h, double c, double weight
   const double* __restrict fx = w.fx.data();
   const double* __restrict fy = w.fy.data();
   const double* __restrict fz = w.fz.data();
+  const double* __restrict rx = w.rx.data();
+  const double* __restrict ry = w.ry.data();
+  const double* __restrict rz = w.rz.data();
   const double* __restrict x0 = w.x0.data();
   const double* __restrict y0 = w.y0.data();
   const double* __restrict z0 = w.z0.data();
@@ -125,9 +138,15 @@ void rk4_stage_range(NodeSet& n, Workspace& w, double h, double c, double weight
   for (std::ptrdiff_t i = begin; i < end; ++i) {
     const double free = fixed[i] ? 0.0 : inv_m;
     const double kxv = vx[i], kyv = vy[i], kzv = vz[i];
-    const double kax = free * (fx[i] + ex[i] - g * kxv);
-    const double kay = free * (fy[i] + ey[i] - g * kyv);
-    const double kaz = free * (fz[i] + ez[i] - g * kzv);
+    double ux = fx[i] + ex[i], uy = fy[i] + ey[i], uz = fz[i] + ez[i];
+    if constexpr (rigid) {
+      ux += rx[i];
+      uy += ry[i];
+      uz += rz[i];
+    }
+    const double kax = free * (ux - g * kxv);
+    const double kay = free * (uy - g * kyv);
+    const double kaz = free * (uz - g * kzv);
     double sx = weight * kxv, sy = weight * kyv, sz = weight * kzv;
     double tx = weight * kax, ty = weight * kay, tz = weight * kaz;
     if constexpr (!first) {
@@ -162,18 +181,27 @@ void rk4_stage_range(NodeSet& n, Workspace& w, double h, double c, double weight
   }
 }
 
-template <bool first, bool last>
-void rk4_stage(NodeSet& n, Workspace& w, double h, double c, double weight, const Settings& s) {
+template <bool first, bool last, bool rigid>
+void rk4_stage_rigid(NodeSet& n, Workspace& w, double h, double c, double weight,
+                     const Settings& s) {
   const std::ptrdiff_t N = static_cast<std::ptrdiff_t>(n.size());
   if (s.threads > 1 && N > 4096) {
 #pragma omp parallel num_threads(s.threads)
     {
       const std::ptrdiff_t t = omp_get_thread_num(), nt = omp_get_num_threads();
-      rk4_stage_range<first, last>(n, w, h, c, weight, s, N * t / nt, N * (t + 1) / nt);
+      rk4_stage_range<first, last, rigid>(n, w, h, c, weight, s, N * t / nt, N * (t + 1) / nt);
     }
   } else {
-    rk4_stage_range<first, last>(n, w, h, c, weight, s, 0, N);
+    rk4_stage_range<first, last, rigid>(n, w, h, c, weight, s, 0, N);
   }
+}
+
+template <bool first, bool last>
+void rk4_stage(NodeSet& n, Workspace& w, double h, double c, double weight, const Settings& s) {
+  if (s.internal_damping > 0)
+    rk4_stage_rigid<first, last, true>(n, w, h, c, weight, s);
+  else
+    rk4_stage_rigid<first, last, false>(n, w, h, c, weight, s);
 }
 
 inline void save_state(NodeSet& n, Workspace& w, int threads) {
@@ -190,12 +218,69 @@ inline void save_state(NodeSet& n, Workspace& w, int threads) {
   }
 }
 
+/// w.r = gamma_int v_rigid at the current state (free nodes; zero where fixed). Equal node
+/// masses, so X, V, L and I are sums over nodes; a degenerate inertia tensor (fewer than 3
+/// nodes off a line) gives Omega = 0 (damping relative to the translation only).
+inline void rigid_velocity(const NodeSet& n, Workspace& w, double gamma_int) {
+  const std::size_t N = n.size();
+  CAPSIM_CHECK(w.rx.size() == N, "internal damping: Workspace not sized for it (resize(n, true))");
+  double cx = 0, cy = 0, cz = 0, vx = 0, vy = 0, vz = 0, cnt = 0;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (n.fixed[i]) continue;
+    cx += n.x[i];
+    cy += n.y[i];
+    cz += n.z[i];
+    vx += n.vx[i];
+    vy += n.vy[i];
+    vz += n.vz[i];
+    cnt += 1;
+  }
+  if (cnt == 0) return;
+  cx /= cnt, cy /= cnt, cz /= cnt, vx /= cnt, vy /= cnt, vz /= cnt;
+  // Angular momentum L and inertia tensor I (symmetric: xx, yy, zz, xy, xz, yz) about X.
+  double lx = 0, ly = 0, lz = 0, ixx = 0, iyy = 0, izz = 0, ixy = 0, ixz = 0, iyz = 0;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (n.fixed[i]) continue;
+    const double rx = n.x[i] - cx, ry = n.y[i] - cy, rz = n.z[i] - cz;
+    const double ux = n.vx[i] - vx, uy = n.vy[i] - vy, uz = n.vz[i] - vz;
+    lx += ry * uz - rz * uy;
+    ly += rz * ux - rx * uz;
+    lz += rx * uy - ry * ux;
+    ixx += ry * ry + rz * rz;
+    iyy += rx * rx + rz * rz;
+    izz += rx * rx + ry * ry;
+    ixy -= rx * ry;
+    ixz -= rx * rz;
+    iyz -= ry * rz;
+  }
+  // Omega = I^-1 L by cofactors.
+  const double c00 = iyy * izz - iyz * iyz, c01 = ixz * iyz - ixy * izz,
+               c02 = ixy * iyz - ixz * iyy, c11 = ixx * izz - ixz * ixz,
+               c12 = ixy * ixz - ixx * iyz, c22 = ixx * iyy - ixy * ixy;
+  const double det = ixx * c00 + ixy * c01 + ixz * c02;
+  const double tr = (ixx + iyy + izz) / 3.0;
+  double ox = 0, oy = 0, oz = 0;
+  if (det > 1e-12 * tr * tr * tr) {
+    ox = (c00 * lx + c01 * ly + c02 * lz) / det;
+    oy = (c01 * lx + c11 * ly + c12 * lz) / det;
+    oz = (c02 * lx + c12 * ly + c22 * lz) / det;
+  }
+  for (std::size_t i = 0; i < N; ++i) {
+    const double f = n.fixed[i] ? 0.0 : gamma_int;
+    const double rx = n.x[i] - cx, ry = n.y[i] - cy, rz = n.z[i] - cz;
+    w.rx[i] = f * (vx + oy * rz - oz * ry);
+    w.ry[i] = f * (vy + oz * rx - ox * rz);
+    w.rz[i] = f * (vz + ox * ry - oy * rx);
+  }
+}
+
 } // namespace detail
 
 /// One classical RK4 step of size h.
 template <class Force>
 void rk4_step(NodeSet& n, Workspace& w, double h, const Settings& s, Force&& force) {
   detail::save_state(n, w, s.threads);
+  if (s.internal_damping > 0) detail::rigid_velocity(n, w, s.internal_damping);
   auto f = [&]() {
     force(n.x.data(), n.y.data(), n.z.data(), w.fx.data(), w.fy.data(), w.fz.data());
   };
@@ -220,16 +305,21 @@ void verlet_step(NodeSet& n, Workspace& w, double h, const Settings& s, Force&& 
                       std::memcmp(w.y0.data(), n.y.data(), bytes) == 0 &&
                       std::memcmp(w.z0.data(), n.z.data(), bytes) == 0;
   if (!cached) force(n.x.data(), n.y.data(), n.z.data(), w.fx.data(), w.fy.data(), w.fz.data());
-  const double inv_m = 1.0 / s.mass, g = s.damping, hh = 0.5 * h;
+  if (s.internal_damping > 0) detail::rigid_velocity(n, w, s.internal_damping);
+  const double inv_m = 1.0 / s.mass, g = s.damping + s.internal_damping, hh = 0.5 * h;
+  const bool rig = s.internal_damping > 0;
   const std::ptrdiff_t M = static_cast<std::ptrdiff_t>(N);
   const std::uint8_t* const fixed = n.fixed.data();
   // Kick (explicit damping) and drift.
 #pragma omp parallel for simd num_threads(s.threads) if (s.threads > 1 && M > 4096) schedule(static)
   for (std::ptrdiff_t i = 0; i < M; ++i) {
     const double free = fixed[i] ? 0.0 : 1.0;
-    const double vx = free * (n.vx[i] + hh * (w.fx[i] + n.fx[i] - g * n.vx[i]) * inv_m);
-    const double vy = free * (n.vy[i] + hh * (w.fy[i] + n.fy[i] - g * n.vy[i]) * inv_m);
-    const double vz = free * (n.vz[i] + hh * (w.fz[i] + n.fz[i] - g * n.vz[i]) * inv_m);
+    const double ux = w.fx[i] + n.fx[i] + (rig ? w.rx[i] : 0.0);
+    const double uy = w.fy[i] + n.fy[i] + (rig ? w.ry[i] : 0.0);
+    const double uz = w.fz[i] + n.fz[i] + (rig ? w.rz[i] : 0.0);
+    const double vx = free * (n.vx[i] + hh * (ux - g * n.vx[i]) * inv_m);
+    const double vy = free * (n.vy[i] + hh * (uy - g * n.vy[i]) * inv_m);
+    const double vz = free * (n.vz[i] + hh * (uz - g * n.vz[i]) * inv_m);
     n.vx[i] = vx;
     n.vy[i] = vy;
     n.vz[i] = vz;
@@ -238,14 +328,18 @@ void verlet_step(NodeSet& n, Workspace& w, double h, const Settings& s, Force&& 
     n.z[i] += h * vz;
   }
   force(n.x.data(), n.y.data(), n.z.data(), w.fx.data(), w.fy.data(), w.fz.data());
-  // Second kick, damping implicit: v = (v_half + hh (F/M)) / (1 + hh gamma/M).
+  // Second kick, damping implicit: v = (v_half + hh (F + gamma_int v_rigid)/M) / (1 + hh gamma/M)
+  // (gamma = both dampings).
   const double den = 1.0 / (1.0 + hh * g * inv_m);
 #pragma omp parallel for simd num_threads(s.threads) if (s.threads > 1 && M > 4096) schedule(static)
   for (std::ptrdiff_t i = 0; i < M; ++i) {
     const double free = fixed[i] ? 0.0 : 1.0;
-    n.vx[i] = free * den * (n.vx[i] + hh * (w.fx[i] + n.fx[i]) * inv_m);
-    n.vy[i] = free * den * (n.vy[i] + hh * (w.fy[i] + n.fy[i]) * inv_m);
-    n.vz[i] = free * den * (n.vz[i] + hh * (w.fz[i] + n.fz[i]) * inv_m);
+    const double ux = w.fx[i] + n.fx[i] + (rig ? w.rx[i] : 0.0);
+    const double uy = w.fy[i] + n.fy[i] + (rig ? w.ry[i] : 0.0);
+    const double uz = w.fz[i] + n.fz[i] + (rig ? w.rz[i] : 0.0);
+    n.vx[i] = free * den * (n.vx[i] + hh * ux * inv_m);
+    n.vy[i] = free * den * (n.vy[i] + hh * uy * inv_m);
+    n.vz[i] = free * den * (n.vz[i] + hh * uz * inv_m);
     w.x0[i] = n.x[i];
     w.y0[i] = n.y[i];
     w.z0[i] = n.z[i];

@@ -54,7 +54,7 @@ protected:
   /// Once the nodes are placed: work arrays and omega estimates. `gershgorin`: the largest
   /// row sum of the stiffness matrix [m/dt^2].
   void prepare_integrator(double gershgorin) {
-    work_.resize(nodes_.size());
+    work_.resize(nodes_.size(), integrator_settings().internal_damping > 0);
     estimate_omegas(gershgorin);
   }
   /// New settings (method, sub-steps, damping, mass) after construction.
@@ -62,6 +62,8 @@ protected:
     CAPSIM_CHECK(s.substeps >= 1 && s.mass > 0, "invalid integrator settings");
     const bool mass_changed = s.mass != stored.mass;
     stored = s;
+    if ((s.internal_damping > 0) != !work_.rx.empty())
+      work_.resize(nodes_.size(), s.internal_damping > 0); // (scratch: nothing to keep)
     work_.verlet_force_valid = false;
     if (mass_changed) estimate_omegas(gershgorin);
   }
