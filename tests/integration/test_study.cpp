@@ -153,6 +153,7 @@ TEST_CASE("regime rule: stationary, rolling, saltation, stopped after moving", "
   rule.window = 1000;
   rule.moving_velocity = 1e-4;
   rule.min_displacement = 0.25;
+  rule.noise_factor = 0; // the jiggle criterion: the demo block below
   std::vector<double> t;
   for (int i = 0; i <= 20000; i += 100)
     t.push_back(i);
@@ -228,7 +229,8 @@ TEST_CASE("the shipped sweep files of the paper's study load, and every point's 
   register_builtin_modules(reg);
   const std::string dir = std::string(CAPSIM_SOURCE_DIR) + "/examples/paper/";
   const std::map<std::string, std::size_t> runs = {
-      {"demo_sweep.yaml", 2}, {"demo_fig3.yaml", 3}, {"demo_fig5.yaml", 4}, {"demo_fig7.yaml", 5}};
+      {"demo_sweep.yaml", 2}, {"demo_fig3.yaml", 3}, {"demo_fig5.yaml", 4},
+      {"demo_fig6.yaml", 16},  {"demo_fig7.yaml", 5}, {"demo_fig9.yaml", 12}};
   for (const auto& [file, n] : runs) {
     INFO(file);
     const io::Sweep sw = io::load_sweep_file(dir + file, reg);
