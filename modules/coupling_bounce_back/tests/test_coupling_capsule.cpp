@@ -9,6 +9,7 @@
 
 #include <iostream>
 #include <string>
+#include <utility>
 
 using namespace capsim;
 using namespace capsim::cbtest;
@@ -148,4 +149,49 @@ TEST_CASE("breathing of a fluid-filled capsule: LBM ring-down follows the shell 
   CHECK(d < 0.15);
   CHECK(d_rad > 0.4);
   CHECK(d_gas > 0.4);
+}
+
+namespace {
+/// The paper's shell (R 12.5, 3 x 642 nodes) at rest in a quiescent 34^3 box: capsule kinetic
+/// energy after 1000 and after 3000 steps (docs/modules/coupling_bounce_back.md, "Soft shells").
+std::pair<double, double> resting_shell_energy(double k, double mass, double internal_damping) {
+  LbmD3Q19Params fp;
+  fp.nx = fp.ny = fp.nz = 34;
+  Sim s(fp);
+  body::ShellParams sp;
+  sp.center = {17, 17, 17};
+  sp.radius = 12.5;
+  sp.subdivisions = 3;
+  sp.k = k;
+  sp.integrator.mass = mass;
+  sp.integrator.internal_damping = internal_damping;
+  auto* sh = s.add(std::make_unique<body::LsmShell>("capsule", sp, "bodies[0]"));
+  s.start();
+  auto energy = [&] {
+    const NodeSet& n = sh->nodes();
+    double e = 0;
+    for (std::size_t i = 0; i < n.size(); ++i)
+      e += 0.5 * mass * (n.vx[i] * n.vx[i] + n.vy[i] * n.vy[i] + n.vz[i] * n.vz[i]);
+    return e;
+  };
+  s.run(1000);
+  const double e1 = energy();
+  s.run(2000);
+  return {e1, energy()};
+}
+} // namespace
+
+TEST_CASE("a soft heavy shell at rest grows a breathing mode from round-off; internal damping "
+          "holds it") {
+  // k_cap 0.8e-4 (the paper's, uncompressed) and M 6.12 (twice the neutral mass: the same
+  // instability as at 3.06, 6 times faster): the guard accepts it, the energy grows by e
+  // every ~140 steps. internal_damping 0.3 (relative to the rigid motion) keeps it at rest.
+  const auto [a1, a3] = resting_shell_energy(0.8e-4, 6.12, 0.0);
+  const auto [b1, b3] = resting_shell_energy(0.8e-4, 6.12, 0.3);
+  std::cout << fmt::format("resting soft shell M 6.12: KE 1000 -> 3000 steps {:.2e} -> {:.2e} "
+                           "undamped, {:.2e} -> {:.2e} with internal_damping 0.3\n",
+                           a1, a3, b1, b3);
+  CHECK(a3 > 1e4 * a1);
+  CHECK(b3 < b1);
+  CHECK(b3 < 1e-6 * a3);
 }

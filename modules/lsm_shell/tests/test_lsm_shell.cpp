@@ -387,8 +387,8 @@ TEST_CASE("internal damping leaves rigid motion alone and damps deformation", "[
     const NodeSet& n = s.nodes();
     Eigen::Vector3d L = Eigen::Vector3d::Zero();
     for (std::size_t i = 0; i < n.size(); ++i)
-      L += Eigen::Vector3d(n.x[i], n.y[i], n.z[i])
-               .cross(Eigen::Vector3d(n.vx[i], n.vy[i], n.vz[i]));
+      L +=
+          Eigen::Vector3d(n.x[i], n.y[i], n.z[i]).cross(Eigen::Vector3d(n.vx[i], n.vy[i], n.vz[i]));
     return L;
   };
   // Momentum and angular momentum as without damping (the spin's small centrifugal
@@ -421,7 +421,7 @@ TEST_CASE("internal damping leaves rigid motion alone and damps deformation", "[
   const double left0 = observe(b0, "e_kinetic") + observe(b0, "e_elastic");
   const double left1 = observe(b1, "e_kinetic") + observe(b1, "e_elastic");
   CHECK(left0 == Approx(e0).epsilon(1e-3)); // undamped: RK4 keeps the energy
-  CHECK(left1 < 1e-3 * e0); // 1000 steps at gamma_int/M = 0.01: ~e^-10
+  CHECK(left1 < 1e-3 * e0);                 // 1000 steps at gamma_int/M = 0.01: ~e^-10
 }
 
 TEST_CASE("registry: schema, defaults, bad parameters and memory estimate", "[lsm_shell]") {

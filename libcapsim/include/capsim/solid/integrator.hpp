@@ -70,11 +70,11 @@ inline constexpr double kSafety = 0.9;
 /// Settings of one body's integrator.
 struct Settings {
   Method method = Method::RK4;
-  int substeps = 1;     ///< sub-steps per fluid step
-  double mass = 1.0;    ///< node mass M
-  double damping = 0.0; ///< gamma [M/dt]
+  int substeps = 1;              ///< sub-steps per fluid step
+  double mass = 1.0;             ///< node mass M
+  double damping = 0.0;          ///< gamma [M/dt]
   double internal_damping = 0.0; ///< gamma_int [M/dt]: on the velocity relative to rigid motion
-  int threads = 1;      ///< OpenMP threads for the update loops
+  int threads = 1;               ///< OpenMP threads for the update loops
 };
 
 /// Scratch arrays of one body (3 components each), sized once.
@@ -82,7 +82,7 @@ struct Workspace {
   std::vector<double> x0, y0, z0, vx0, vy0, vz0; ///< state at the start of the sub-step
   std::vector<double> ax, ay, az, bx, by, bz;    ///< RK4 accumulators (positions, velocities)
   std::vector<double> fx, fy, fz;                ///< internal force of the current stage
-  std::vector<double> rx, ry, rz; ///< gamma_int v_rigid (allocated only with internal damping)
+  std::vector<double> rx, ry, rz;  ///< gamma_int v_rigid (allocated only with internal damping)
   bool verlet_force_valid = false; ///< fx..fz hold F_int at positions x0..z0
 
   void resize(std::size_t n, bool internal_damping = false) {
