@@ -5,6 +5,8 @@
 # it at the paper's Fig. 3 shear rates 0.1 and 0.6 gamma_dot_0.
 # The capsule is not smaller than the paper's: coarser shells (162 nodes per layer) fold at
 # the contact rim under these bonds (docs/reproduction.md).
+# Below s ~ 20 the shell needs --set bodies.capsule.internal_damping=0.05 (at s = 100 it is
+# stable without; docs/modules/coupling_bounce_back.md, "Soft shells").
 #   capsim run examples/paper/demo.yaml --set study.shear_rate=0.6 --out out/demo-roll
 run: {steps: 2000000, seed: 1, threads: 1, check_interval: 1000}
 output: {timeseries_interval: 5000, snapshot_interval: 0}

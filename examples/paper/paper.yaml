@@ -11,6 +11,11 @@
 #  * Node mass 3.06 (neutrally buoyant shell) instead of M = 1, which the explicit coupling's
 #    stability guard refuses for this shell (smallest stable mass 2.91;
 #    docs/modules/coupling_bounce_back.md).
+#  * internal_damping 0.05 on the shell (not in the paper): with the neutrally buoyant mass the
+#    paper's shell is unstable in our coupling below s ~ 20 (a breathing mode of the
+#    fluid-filled shell grows from round-off); damping relative to the shell's rigid motion
+#    removes it without dragging the rolling capsule (docs/modules/coupling_bounce_back.md,
+#    "Soft shells").
 #  * The controls below give the raw values: E_cap from k_cap = 0.8e-4 (Phi = 0.62 with the
 #    paper's kappa = 3e-7), gamma_dot_0 = V_w/H = 1e-4/45 per step.
 run: {steps: 2000000, seed: 1, threads: 2, check_interval: 1000}
@@ -32,6 +37,7 @@ bodies:
     subdivisions: 3
     k: 0.8e-4
     mass: 3.06
+    internal_damping: 0.05
   - name: substrate
     model: lsm_substrate
     nx: 72
