@@ -644,7 +644,8 @@ void BellAdhesion::process_chunk(Chunk& c, std::size_t begin, std::size_t end, c
   const double kappa = params_.kappa, l_eq = params_.l_eq, rc = params_.r_cut();
   const double u_s = repulsion_.u_s, l_s = repulsion_.l_s, us_ls = repulsion_.u_s / repulsion_.l_s,
                shift = repulsion_.cached_shift, neg_inv_ls = -1.0 / repulsion_.l_s;
-  const double rep_bonded = params_.repel_bonded ? 1.0 : 0.0; // repulsion weight, bonded pair
+  // Repulsion weight and coefficient u_s/l_s of a bonded pair (repel_bonded false: none).
+  const double rep_bonded = params_.repel_bonded ? 1.0 : 0.0, us_ls_bonded = rep_bonded * us_ls;
   const double sens = rates_.s, log_kr_dt0 = rates_.log_k_off + log_dt_; // log k_r dt at l_eq
   const auto st = static_cast<std::uint64_t>(step.step);
 
@@ -736,8 +737,7 @@ void BellAdhesion::process_chunk(Chunk& c, std::size_t begin, std::size_t end, c
         const double x0 = r * neg_inv_ls;
         const double e = exp_simd(std::fma(std::fma(x0, l_s, r), neg_inv_ls, x0));
         const double ext = r - l_eq;
-        const double w_rep = bonded ? rep_bonded : 1.0; // repulsion weight of this pair
-        const double f = w_rep * us_ls * e - (bonded ? kappa * ext : 0.0);
+        const double f = (bonded ? us_ls_bonded : us_ls) * e - (bonded ? kappa * ext : 0.0);
         const double g = r2 > 0 ? f / r : 0.0; // coincident nodes: no direction, no force
         const double gx = g * dxv[q], gy = g * dyv[q], gz = g * dzv[q];
         fx += gx;
@@ -746,8 +746,8 @@ void BellAdhesion::process_chunk(Chunk& c, std::size_t begin, std::size_t end, c
         ox[q] = -gx;
         oy[q] = -gy;
         oz[q] = -gz;
-        e_sum +=
-            (valid ? w_rep * (u_s * e - shift) : 0.0) + (bonded ? 0.5 * kappa * ext * ext : 0.0);
+        e_sum += (valid ? (bonded ? rep_bonded : 1.0) * (u_s * e - shift) : 0.0) +
+                 (bonded ? 0.5 * kappa * ext * ext : 0.0);
         l_sum += bonded ? r : 0.0;
         // The bond's remaining hazard after this step (E - H, minus k_r(r) dt).
         const double h_old = bonded ? hold[bk] : 0.0;

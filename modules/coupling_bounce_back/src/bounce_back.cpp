@@ -1177,8 +1177,10 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
                     "bounce-back populations go negative and BGK is unstable; lower the body "
                     "velocity (rescale time) or raise coupling.max_wall_mach knowingly. If the "
                     "imposed flow is much slower, body '{}' itself is ringing (a soft substrate "
-                    "under bond events does): damp it (lattice-spring bodies: bodies.{}.damping)",
-                    ma, p_.max_wall_mach, name, name));
+                    "under bond events, or a soft fluid-filled shell's breathing mode): damp it "
+                    "(lattice-spring bodies: bodies.{}.damping; a shell without dragging its "
+                    "rigid motion: bodies.{}.internal_damping)",
+                    ma, p_.max_wall_mach, name, name, name));
   }
   stats_.links = n;
 

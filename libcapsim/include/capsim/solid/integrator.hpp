@@ -182,8 +182,8 @@ void rk4_stage_range(NodeSet& n, Workspace& w, double h, double c, double weight
 }
 
 template <bool first, bool last, bool rigid>
-void rk4_stage_rigid(NodeSet& n, Workspace& w, double h, double c, double weight,
-                     const Settings& s) {
+void rk4_stage_threads(NodeSet& n, Workspace& w, double h, double c, double weight,
+                       const Settings& s) {
   const std::ptrdiff_t N = static_cast<std::ptrdiff_t>(n.size());
   if (s.threads > 1 && N > 4096) {
 #pragma omp parallel num_threads(s.threads)
@@ -199,9 +199,9 @@ void rk4_stage_rigid(NodeSet& n, Workspace& w, double h, double c, double weight
 template <bool first, bool last>
 void rk4_stage(NodeSet& n, Workspace& w, double h, double c, double weight, const Settings& s) {
   if (s.internal_damping > 0)
-    rk4_stage_rigid<first, last, true>(n, w, h, c, weight, s);
+    rk4_stage_threads<first, last, true>(n, w, h, c, weight, s);
   else
-    rk4_stage_rigid<first, last, false>(n, w, h, c, weight, s);
+    rk4_stage_threads<first, last, false>(n, w, h, c, weight, s);
 }
 
 inline void save_state(NodeSet& n, Workspace& w, int threads) {
