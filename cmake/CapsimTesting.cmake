@@ -13,7 +13,9 @@ function(capsim_add_test name)
   endif()
   # Several labels form a CMake list; escape its ';' so catch_discover_tests passes it whole.
   string(REPLACE ";" "\\;" labels "${T_LABELS}")
-  catch_discover_tests(${name} TEST_PREFIX "${name}:"
+  # A case name with ';' is cut in two by CMake's list syntax, and each half then matches no
+  # test case; `--warn NoTests` makes such a test fail instead of passing with "No tests ran".
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" EXTRA_ARGS --warn NoTests
     PROPERTIES LABELS "${labels}" TIMEOUT ${T_TIMEOUT}
     DISCOVERY_TIMEOUT 60)
 endfunction()

@@ -43,7 +43,7 @@ TEST_CASE("out-of-range values are refused with key path, value, range and unit"
   CHECK_THROWS_AS(ParamSet::from(demo(), {{"tau", INFINITY}}), ConfigError);
 }
 
-TEST_CASE("wrong types are refused; integers coerce to reals but not the reverse", "[params]") {
+TEST_CASE("wrong types are refused, and integers coerce to reals but not the reverse", "[params]") {
   CHECK(ParamSet::from(demo(), {{"tau", std::int64_t(2)}}).real("tau") == 2.0);
   CHECK_THROWS_AS(ParamSet::from(demo(), {{"nx", 2.5}}), ConfigError);
   CHECK(ParamSet::from(demo(), {{"nx", 3.0}}).integer("nx") == 3);

@@ -36,7 +36,7 @@ std::string error_of(const std::string& yaml, const std::vector<std::string>& se
 }
 } // namespace
 
-TEST_CASE("a scene names its modules; effective parameters include defaults", "[scene]") {
+TEST_CASE("a scene names its modules, and effective parameters include defaults", "[scene]") {
   const Scene s = load_scene_string(kScene, toys());
   CHECK(s.run.steps == 20);
   CHECK(s.run.seed == 7);

@@ -107,7 +107,7 @@ grid:
   CHECK_THAT(m, Catch::EndsWith("0011,1,6,2.0e-2,4,OUT/runs/0011\n"));
 }
 
-TEST_CASE("a list sweeps given points; no grid means replicas of the scene", "[sweep]") {
+TEST_CASE("a list sweeps given points, and no grid means replicas of the scene", "[sweep]") {
   const Sweep s = load(kHead + R"(
 list:
   - {bodies.a.k: 0.01, bodies.b.n: 2}

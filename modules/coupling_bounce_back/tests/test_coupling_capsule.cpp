@@ -181,7 +181,7 @@ std::pair<double, double> resting_shell_energy(double k, double mass, double int
 }
 } // namespace
 
-TEST_CASE("a soft heavy shell at rest grows a breathing mode from round-off; internal damping "
+TEST_CASE("a soft heavy shell at rest grows a breathing mode from round-off, and internal damping "
           "holds it") {
   // k_cap 0.8e-4 (the paper's, uncompressed) and M 6.12 (twice the neutral mass: the same
   // instability as at 3.06, 6 times faster): the guard accepts it, the energy grows by e

@@ -183,7 +183,7 @@ TEST_CASE("Stale fields: observe, find_non_finite, reinitialise and cell_flags s
   CHECK(rarely.f.fields().ux[c] == 0.0);
 }
 
-TEST_CASE("fields() keeps its storage; a stale cache is refreshed in place",
+TEST_CASE("fields() keeps its storage, and a stale cache is refreshed in place",
           "[lbm][unit][fields]") {
   LbmD3Q19 f(LbmD3Q19Params{.nx = 9, .ny = 3, .nz = 6, .top_wall_velocity = 1e-2});
   const FluidFields before = f.fields();
