@@ -49,6 +49,25 @@ std::string key(const BounceBackParams& p, const char* name) {
   return p.key_path.empty() ? std::string(name) : p.key_path + "." + name;
 }
 
+/// Signed volume enclosed by triangles [t0, t1) of `tris` (3 node indices each), positive when
+/// their normals (right-handed) point outward: (1/6) sum a . (b x c), taken about the first
+/// vertex so that the sum does not lose digits far from the origin.
+double signed_volume(const NodeSet& nd, const std::int32_t* tris, std::size_t t0, std::size_t t1) {
+  if (t1 <= t0) return 0.0;
+  const auto o = std::size_t(tris[3 * t0]);
+  const double ox = nd.x[o], oy = nd.y[o], oz = nd.z[o];
+  double v = 0;
+  for (std::size_t t = t0; t < t1; ++t) {
+    const auto a = std::size_t(tris[3 * t]), b = std::size_t(tris[3 * t + 1]),
+               c = std::size_t(tris[3 * t + 2]);
+    const double ax = nd.x[a] - ox, ay = nd.y[a] - oy, az = nd.z[a] - oz;
+    const double bx = nd.x[b] - ox, by = nd.y[b] - oy, bz = nd.z[b] - oz;
+    const double cx = nd.x[c] - ox, cy = nd.y[c] - oy, cz = nd.z[c] - oz;
+    v += ax * (by * cz - bz * cy) + ay * (bz * cx - bx * cz) + az * (bx * cy - by * cx);
+  }
+  return v / 6.0;
+}
+
 void validate(const BounceBackParams& p) {
   if (!(p.mass_correction_limit >= 0.0 && p.mass_correction_limit <= 0.1))
     throw ConfigError(key(p, "mass_correction_limit"), fmt::format("{}", p.mass_correction_limit),
@@ -59,6 +78,10 @@ void validate(const BounceBackParams& p) {
   if (!(p.max_wall_mach > 0.0 && p.max_wall_mach <= 1.5))
     throw ConfigError(key(p, "max_wall_mach"), fmt::format("{}", p.max_wall_mach), "(0, 1.5]", "1",
                       "wall Mach number |u_w|/c_s at which the run stops");
+  if (!(p.max_volume_change >= 0.0 && p.max_volume_change <= 1.0))
+    throw ConfigError(key(p, "max_volume_change"), fmt::format("{}", p.max_volume_change), "[0, 1]",
+                      "1",
+                      "relative change of an enclosed fluid volume that stops the run (0: off)");
 }
 
 /// A solid cell of one body and the surface crossing nearest to it in its column.
@@ -128,6 +151,15 @@ struct BodyState {
   std::vector<std::int32_t> tris;        // 3 node indices per triangle (quads split along 0-2)
   std::vector<std::uint8_t> tri_surface; // index of the surface each triangle belongs to
   bool closed = true;                    // every surface closed (each edge shared by two faces)
+  // Fluid compartments: closed surfaces whose fluid-side normals point into the region they
+  // enclose (negative signed volume at bind: a capsule's inner layer). The fluid inside is
+  // nearly incompressible, so the enclosed volume is an invariant (max_volume_change).
+  struct Compartment {
+    std::uint8_t surface = 0;
+    std::size_t t0 = 0, t1 = 0; // its triangles [t0, t1) of `tris`
+    double volume0 = 0;         // enclosed volume at bind [dx^3]
+  };
+  std::vector<Compartment> compartments;
   bool open_checked = false;
   std::size_t nodes = 0;
   std::vector<double> f_prev, f_cur, v_prev, vbar, imp; // 3 per node, xyz interleaved
@@ -234,6 +266,7 @@ BounceBackParams BounceBackParams::from(const ParamSet& p, const std::string& ke
   r.mass_correction_limit = p.real("mass_correction_limit");
   r.mass_tolerance = p.real("mass_tolerance");
   r.max_wall_mach = p.real("max_wall_mach");
+  r.max_volume_change = p.real("max_volume_change");
   r.verify_links = p.boolean("verify_links");
   r.check_stability = p.boolean("check_stability");
   r.key_path = key_path;
@@ -254,6 +287,9 @@ Schema bounce_back_schema() {
          "debt over all fluid cells at rest (one pass over the fluid)");
   s.real("max_wall_mach", 0.5, 0.0, 1.5, "1",
          "wall Mach number |u_w|/c_s at which the run stops with NumericalInstability", true);
+  s.real("max_volume_change", 0.1, 0.0, 1.0, "1",
+         "relative change |V/V0 - 1| of the fluid volume a closed body surface encloses (a "
+         "capsule's inner layer) at which the run stops with NumericalInstability (0: off)");
   s.boolean("check_stability", true,
             "before the run, refuse node masses too light for the explicit coupling "
             "(ConfigError naming bodies[i].mass and the smallest stable mass)");
@@ -320,8 +356,23 @@ void BounceBack::bind(Fluid& fluid, std::span<ElasticBody* const> bodies) {
           s.tri_surface.push_back(si);
         }
       }
+      bool surf_closed = true;
       for (const auto& [e, n] : edges)
-        if (n != 2) s.closed = false;
+        if (n != 2) surf_closed = false;
+      s.closed = s.closed && surf_closed;
+      if (surf_closed) {
+        BodyState::Compartment c;
+        c.surface = si;
+        c.t1 = s.tri_surface.size();
+        c.t0 = c.t1;
+        while (c.t0 > 0 && s.tri_surface[c.t0 - 1] == si)
+          --c.t0;
+        const double v = -signed_volume(b->nodes(), s.tris.data(), c.t0, c.t1);
+        if (v > 0) {
+          c.volume0 = v;
+          s.compartments.push_back(c);
+        }
+      }
     }
     for (auto* v : {&s.f_prev, &s.f_cur, &s.v_prev, &s.vbar, &s.imp})
       v->assign(3 * s.nodes, 0.0);
@@ -1184,6 +1235,32 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
   }
   stats_.links = n;
 
+  // Enclosed fluid keeps its volume: a change means a breathing mode or a leak.
+  if (p_.max_volume_change > 0)
+    for (const BodyState& s : m.bodies)
+      for (const auto& c : s.compartments) {
+        const double change =
+            -signed_volume(s.body->nodes(), s.tris.data(), c.t0, c.t1) / c.volume0 - 1.0;
+        if (!(std::abs(change) <= p_.max_volume_change)) {
+          const std::string& name = s.body->name();
+          throw NumericalInstability(
+              step.step, "geometry_update", "bounce_back",
+              fmt::format("fluid enclosed by {} surface '{}'", name,
+                          s.body->surfaces()[c.surface].name),
+              change,
+              fmt::format(
+                  "the enclosed fluid's volume changed by {:+.3g} % since the start (limit "
+                  "coupling.max_volume_change = {}). The fluid inside is nearly incompressible, "
+                  "so this is a leak or a growing breathing mode of the shell on the enclosed "
+                  "fluid's compressibility, which soft heavy shells have (lsm_shell: small k, "
+                  "large mass). Damp the shell's deformation without dragging its rigid "
+                  "motion (bodies.{}.internal_damping; 0.05 holds the paper's shell), stiffen "
+                  "or lighten it, or raise coupling.max_volume_change knowingly "
+                  "(docs/modules/coupling_bounce_back.md, \"Soft shells\")",
+                  100.0 * change, p_.max_volume_change, name));
+        }
+      }
+
   if (m.first) {
     // Explicit-coupling stability (see the header): per node the 3x3 tensor
     // A_i = sum_links lambda_i 6 w_q rho_ref c_q c_q^T, its largest eigenvalue alpha_i.
@@ -1597,6 +1674,9 @@ void BounceBack::observe(Observables& out) const {
     out.add(b + ".fy", "m*dx/dt^2", s.force[1]);
     out.add(b + ".fz", "m*dx/dt^2", s.force[2]);
     out.add(b + ".links", "1", double(s.links));
+    for (const auto& c : s.compartments)
+      out.add(b + "." + s.body->surfaces()[c.surface].name + "_volume_change", "1",
+              -signed_volume(s.body->nodes(), s.tris.data(), c.t0, c.t1) / c.volume0 - 1.0);
   }
   out.add("links", "1", double(stats_.links));
   out.add("solid_cells", "1", double(stats_.solid_cells));

@@ -157,7 +157,7 @@ namespace {
 std::pair<double, double> resting_shell_energy(double k, double mass, double internal_damping) {
   LbmD3Q19Params fp;
   fp.nx = fp.ny = fp.nz = 34;
-  Sim s(fp);
+  Sim s(fp, coupling::BounceBackParams{.max_volume_change = 0});
   body::ShellParams sp;
   sp.center = {17, 17, 17};
   sp.radius = 12.5;
@@ -194,4 +194,50 @@ TEST_CASE("a soft heavy shell at rest grows a breathing mode from round-off, and
   CHECK(a3 > 1e4 * a1);
   CHECK(b3 < b1);
   CHECK(b3 < 1e-6 * a3);
+}
+
+TEST_CASE("the soft heavy shell's breathing is stopped by max_volume_change before it is "
+          "garbage, and internal damping runs it cleanly") {
+  // The shell of the test above (k 0.8e-4, M 6.12) expanded by 0.1 % (enclosed volume +0.3 %)
+  // and released in a quiescent 34^3 box with max_volume_change 0.01. Undamped, the mode grows
+  // (kinetic energy 1e-8 at step 1000, 1e-4 at 5500, 1e-2 at 6000) until the enclosed volume is
+  // 1 % off, at step 6203, and the run stops naming the key and the remedy. The stop comes late
+  // in the growth (the energy is mostly in modes that barely change the volume), but it comes;
+  // without it the run would go on. With internal_damping 0.3 it rings down and runs 3000 steps.
+  auto run = [](double internal_damping,
+                std::int64_t steps) -> std::pair<std::int64_t, std::string> {
+    LbmD3Q19Params fp;
+    fp.nx = fp.ny = fp.nz = 34;
+    Sim s(fp, coupling::BounceBackParams{.max_volume_change = 0.01});
+    body::ShellParams sp;
+    sp.center = {17, 17, 17};
+    sp.radius = 12.5;
+    sp.subdivisions = 3;
+    sp.k = 0.8e-4;
+    sp.integrator.mass = 6.12;
+    sp.integrator.internal_damping = internal_damping;
+    auto* sh = s.add(std::make_unique<body::LsmShell>("capsule", sp, "bodies[0]"));
+    NodeSet& nd = sh->nodes();
+    for (std::size_t i = 0; i < nd.size(); ++i) {
+      nd.x[i] = 17 + 1.001 * (nd.x[i] - 17);
+      nd.y[i] = 17 + 1.001 * (nd.y[i] - 17);
+      nd.z[i] = 17 + 1.001 * (nd.z[i] - 17);
+    }
+    s.start();
+    try {
+      s.run(steps);
+    } catch (const NumericalInstability& e) {
+      return {s.sched->completed_steps(), e.what()};
+    }
+    return {-1, ""};
+  };
+  const auto [stopped, what] = run(0.0, 8000);
+  const auto [damped, none] = run(0.3, 3000);
+  std::cout << fmt::format("soft heavy shell expanded 0.1 %: undamped stopped at step {}; "
+                           "internal_damping 0.3: {}\n",
+                           stopped, damped < 0 ? "ran 3000 steps" : "stopped");
+  CHECK(stopped > 0);
+  CHECK(what.find("coupling.max_volume_change = 0.01") != std::string::npos);
+  CHECK(what.find("bodies.capsule.internal_damping") != std::string::npos);
+  CHECK(damped == -1);
 }

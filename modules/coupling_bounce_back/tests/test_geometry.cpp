@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 using namespace capsim;
@@ -498,5 +499,80 @@ TEST_CASE("static link cache behind a moving body gives the links of a full reco
       CHECK(std::equal(fa.begin(), fa.end(), fb.begin()));
       p->advance(st);
     }
+  }
+}
+
+TEST_CASE("the fluid volume a shell encloses is observed exactly, and a change beyond "
+          "max_volume_change stops the run naming the key") {
+  // A two-layer sphere: the inner layer's faces point into the fluid it encloses, so it is a
+  // compartment; the outer layer (normals outward) is not. Scaling the inner layer about the
+  // centre by (1 + e) changes the polyhedron's volume by exactly (1 + e)^3 - 1.
+  const std::array<double, 3> c{13.2, 12.9, 12.1};
+  auto volume_change = [](const BounceBack& cpl) {
+    Observables o;
+    cpl.observe(o);
+    double v = std::numeric_limits<double>::quiet_NaN();
+    int n = 0;
+    for (std::size_t i = 0; i < o.names().size(); ++i) {
+      if (o.names()[i].find("volume_change") == std::string::npos) continue;
+      CHECK(o.names()[i] == "shell.inner_volume_change");
+      v = o.values()[i];
+      ++n;
+    }
+    CHECK(n == 1);
+    return v;
+  };
+  auto scale_inner = [&](ElasticBody& b, double f) {
+    NodeSet& nd = b.nodes();
+    for (std::size_t i = nd.size() / 2; i < nd.size(); ++i) {
+      nd.x[i] = c[0] + f * (nd.x[i] - c[0]);
+      nd.y[i] = c[1] + f * (nd.y[i] - c[1]);
+      nd.z[i] = c[2] + f * (nd.z[i] - c[2]);
+    }
+  };
+  for (double limit : {0.02, 0.0}) {
+    INFO("max_volume_change " << limit);
+    Setup s(28, 26, 24, BounceBackParams{.max_volume_change = limit});
+    s.bodies.push_back(std::make_unique<RigidSphere>("shell", c, 7.3, 3, 4.1));
+    ElasticBody& b = *s.bodies.back();
+    s.bind();
+    s.cpl.update_geometry({0, 1.0, 1}, s.links);
+    CHECK(std::abs(volume_change(s.cpl)) < 1e-14);
+    scale_inner(b, 1.005); // +1.5 %: inside the limit
+    s.cpl.update_geometry({1, 1.0, 1}, s.links);
+    CHECK(volume_change(s.cpl) == Approx(std::pow(1.005, 3) - 1).epsilon(1e-10));
+    scale_inner(b, 1.01 / 1.005); // +3.0 %
+    if (limit > 0) {
+      try {
+        s.cpl.update_geometry({2, 1.0, 1}, s.links);
+        FAIL("a 3 % change of the enclosed volume was not stopped");
+      } catch (const NumericalInstability& e) {
+        const std::string what = e.what();
+        CHECK(what.find("coupling.max_volume_change = 0.02") != std::string::npos);
+        CHECK(what.find("bodies.shell.internal_damping") != std::string::npos);
+        CHECK(what.find("shell surface 'inner'") != std::string::npos);
+        CHECK(what.find("+3.03 %") != std::string::npos);
+      }
+    } else {
+      s.cpl.update_geometry({2, 1.0, 1}, s.links); // 0: off
+      CHECK(volume_change(s.cpl) == Approx(std::pow(1.01, 3) - 1).epsilon(1e-10));
+    }
+  }
+  SECTION("a body without an enclosed compartment reports none") {
+    Setup s(28, 26, 24);
+    s.bodies.push_back(std::make_unique<RigidSphere>("ball", c, 7.3, 3));
+    s.bind();
+    s.cpl.update_geometry({0, 1.0, 1}, s.links);
+    Observables o;
+    s.cpl.observe(o);
+    for (const auto& n : o.names())
+      CHECK(n.find("volume_change") == std::string::npos);
+  }
+  SECTION("out-of-range limits are refused") {
+    CHECK_THROWS_AS(BounceBack(BounceBackParams{.max_volume_change = -0.1}), ConfigError);
+    CHECK_THROWS_AS(BounceBack(BounceBackParams{.max_volume_change = 1.5}), ConfigError);
+    CHECK(std::get<double>(
+              capsim::coupling::bounce_back_schema().find("max_volume_change")->default_value) ==
+          0.1);
   }
 }

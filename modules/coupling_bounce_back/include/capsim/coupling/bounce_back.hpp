@@ -41,6 +41,12 @@
 //     drho = D / (fluid cells) (Fluid::add_density: momentum unchanged), so |M - M0| stays
 //     below mass_tolerance M0 plus one step's moving-wall mass. It absorbs the fluctuation of
 //     the solid volume on the lattice (a sphere R 5 translating: +-5 cells).
+//   Enclosed fluid volume: a closed surface whose fluid-side normals point into the region it
+//     encloses (a shell's inner layer) bounds a fluid compartment, V = -(1/6) sum_triangles
+//     a.(b x c), V0 at bind. The observable <body>.<surface>_volume_change is V/V0 - 1; at every
+//     geometry update |V/V0 - 1| > max_volume_change throws NumericalInstability (a growing
+//     breathing mode of a soft heavy shell, or enclosed fluid lost: the ledger above spreads a
+//     compartment's debt over the whole fluid, so a compartment's mass is not conserved alone).
 //
 // Geometry algorithm (cost grows with the surface, not with the box)
 //   Inside/outside: each triangle is rasterised onto the vertical lattice lines (x, y integer)
@@ -67,6 +73,9 @@
 //   mass_tolerance        real  1e-6   1       relative drift above which the debt is spread
 //                                              over all fluid cells (mass_correction)
 //   max_wall_mach         real  0.5    1       |u_w|/c_s above this stops the run
+//   max_volume_change     real  0.1    1       |V/V0 - 1| of a fluid volume enclosed by a
+//                                              closed surface (a capsule's inner layer) above
+//                                              which the run stops (0: off)
 //   check_stability       bool  true   -       refuse node masses the explicit coupling
 //                                              cannot carry (ConfigError bodies[i].mass)
 //   verify_links          bool  false  -       check every fluid cell next to solid has a link
@@ -115,6 +124,7 @@ struct BounceBackParams {
   double mass_correction_limit = 0.01;
   double mass_tolerance = 1e-6;
   double max_wall_mach = 0.5;
+  double max_volume_change = 0.1;
   bool verify_links = false;
   bool check_stability = true;
   std::string key_path = "coupling"; ///< prefix of ConfigError key paths
