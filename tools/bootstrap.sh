@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # capsim set-up on a fresh Debian 12 machine: install what is missing (apt-get), build in
 # Release, then either run the default demo scene (`demo`) or the test suite (`test`).
-#   bash tools/bootstrap.sh demo     # build + the demo study (Fig. 3 shear rates), outputs in out/demo/
+#   bash tools/bootstrap.sh demo     # build + the demo study (three runs, two regimes), outputs in out/demo/
 #   bash tools/bootstrap.sh test     # build + default test suite (ctest -LE long)
 set -euo pipefail
 mode="${1:-demo}"
@@ -28,8 +28,9 @@ cmake --build --preset release -j "$jobs"
 
 case "$mode" in
   demo)
-    # The paper's experiment in a smaller box at two shear rates (examples/paper/demo_sweep.yaml):
-    # two regimes, two runs at a time, figures per run and the sweep's plots.
+    # The paper's experiment in a smaller box (examples/paper/demo_sweep.yaml): three runs, two
+    # at a time (stationary with unbreakable bonds; rolling at the paper's Fig. 3 shear rates),
+    # figures per run and the sweep's plots.
     [ -x /usr/bin/python3 ] && export CAPSIM_PYTHON="${CAPSIM_PYTHON:-/usr/bin/python3}"
     build/release/examples/capsim/capsim sweep examples/paper/demo_sweep.yaml --plot
     echo "capsim demo: regimes in out/demo/summary.csv; figures in out/demo/runs/*/figures/" \

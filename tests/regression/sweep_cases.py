@@ -260,6 +260,15 @@ if a.python:
     made = sorted(os.listdir(os.path.join(a.work, "out/map/plots")))
     check(rc == 0 and "map_status.png" in made and "map_fluid.ux_mean_mean.png" in made,
           f"phase maps: {out} {made}")
+    # a list sweep whose third key follows the two of the map: one map, not one per value
+    sweep_file("follow.yaml", "out: out/follow\nworkers: 2\nset: [run.steps=10]\nlist:\n"
+               "  - {fluid.tau: 0.8, fluid.top_wall_velocity: 1.0e-4, fluid.rho0: 1.0}\n"
+               "  - {fluid.tau: 0.9, fluid.top_wall_velocity: 2.0e-4, fluid.rho0: 1.01}\n"
+               "  - {fluid.tau: 0.9, fluid.top_wall_velocity: 1.0e-4, fluid.rho0: 1.02}\n")
+    rc, out = run("sweep", "follow.yaml", "--plot", env=env)
+    made = sorted(os.listdir(os.path.join(a.work, "out/follow/plots")))
+    check(rc == 0 and "map_status.png" in made and not any("rho0=" in f for f in made),
+          f"a key set with the map's two does not split it: {out} {made}")
 
 if failures:
     print(f"{len(failures)} check(s) failed")
