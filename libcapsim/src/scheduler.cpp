@@ -179,7 +179,8 @@ void Scheduler::step() {
   for (auto& a : sys_.adhesion)
     a->apply_topology(info);
   lap(Phase::adhesion_topology);
-  // 8. geometry_update: links, solid cells and uncovered cells from the new body positions
+  // 8. geometry_update: links, solid cells and uncovered cells from the new body positions;
+  //    the coupling's own stops (wall Mach number, enclosed fluid volume)
   if (sys_.coupling) sys_.coupling->update_geometry(info, sys_.links);
   lap(Phase::geometry_update);
   ++step_;
