@@ -152,12 +152,8 @@ TEST_CASE("breathing of a fluid-filled capsule: LBM ring-down follows the shell 
 }
 
 namespace {
-/// The paper's shell (R 12.5, 3 x 642 nodes) at rest in a quiescent 34^3 box: capsule kinetic
-/// energy after 1000 and after 3000 steps (docs/modules/coupling_bounce_back.md, "Soft shells").
-std::pair<double, double> resting_shell_energy(double k, double mass, double internal_damping) {
-  LbmD3Q19Params fp;
-  fp.nx = fp.ny = fp.nz = 34;
-  Sim s(fp, coupling::BounceBackParams{.max_volume_change = 0});
+/// The paper's shell (R 12.5, 3 x 642 nodes) centred in a quiescent 34^3 box, not started.
+body::LsmShell* paper_shell_in_box(Sim& s, double k, double mass, double internal_damping) {
   body::ShellParams sp;
   sp.center = {17, 17, 17};
   sp.radius = 12.5;
@@ -165,7 +161,18 @@ std::pair<double, double> resting_shell_energy(double k, double mass, double int
   sp.k = k;
   sp.integrator.mass = mass;
   sp.integrator.internal_damping = internal_damping;
-  auto* sh = s.add(std::make_unique<body::LsmShell>("capsule", sp, "bodies[0]"));
+  return s.add(std::make_unique<body::LsmShell>("capsule", sp, "bodies[0]"));
+}
+LbmD3Q19Params box34() {
+  LbmD3Q19Params fp;
+  fp.nx = fp.ny = fp.nz = 34;
+  return fp;
+}
+/// That shell at rest: capsule kinetic energy after 1000 and after 3000 steps
+/// (docs/modules/coupling_bounce_back.md, "Soft shells").
+std::pair<double, double> resting_shell_energy(double k, double mass, double internal_damping) {
+  Sim s(box34(), coupling::BounceBackParams{.max_volume_change = 0});
+  auto* sh = paper_shell_in_box(s, k, mass, internal_damping);
   s.start();
   auto energy = [&] {
     const NodeSet& n = sh->nodes();
@@ -206,17 +213,8 @@ TEST_CASE("the soft heavy shell's breathing is stopped by max_volume_change befo
   // without it the run would go on. With internal_damping 0.3 it rings down and runs 3000 steps.
   auto run = [](double internal_damping,
                 std::int64_t steps) -> std::pair<std::int64_t, std::string> {
-    LbmD3Q19Params fp;
-    fp.nx = fp.ny = fp.nz = 34;
-    Sim s(fp, coupling::BounceBackParams{.max_volume_change = 0.01});
-    body::ShellParams sp;
-    sp.center = {17, 17, 17};
-    sp.radius = 12.5;
-    sp.subdivisions = 3;
-    sp.k = 0.8e-4;
-    sp.integrator.mass = 6.12;
-    sp.integrator.internal_damping = internal_damping;
-    auto* sh = s.add(std::make_unique<body::LsmShell>("capsule", sp, "bodies[0]"));
+    Sim s(box34(), coupling::BounceBackParams{.max_volume_change = 0.01});
+    auto* sh = paper_shell_in_box(s, 0.8e-4, 6.12, internal_damping);
     NodeSet& nd = sh->nodes();
     for (std::size_t i = 0; i < nd.size(); ++i) {
       nd.x[i] = 17 + 1.001 * (nd.x[i] - 17);
