@@ -1251,13 +1251,12 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
               fmt::format(
                   "the enclosed fluid's volume changed by {:+.3g} % since the start (limit "
                   "coupling.max_volume_change = {}). The fluid inside is nearly incompressible, "
-                  "so this is a leak, a growing breathing mode of a soft heavy shell (lsm_shell: "
-                  "small k, large mass) or loads too strong for the lattice fluid's "
-                  "compressibility (time compression scales them: the paper's demo loses 1-4 "
-                  "% at s = 100-400). Damp the shell's deformation without dragging its rigid "
-                  "motion (bodies.{}.internal_damping; 0.05 holds the paper's shell), stiffen "
-                  "or lighten it, lower study.time_compression, or raise "
-                  "coupling.max_volume_change knowingly "
+                  "so this is a leak of the enclosed fluid (the paper's demo scenes lose 1-4 % "
+                  "while they run cleanly), a growing breathing mode of a soft heavy shell "
+                  "(lsm_shell: small k, large mass) or loads that crush the shell. Damp the "
+                  "shell's deformation without dragging its rigid motion "
+                  "(bodies.{}.internal_damping; 0.05 holds the paper's shell), stiffen or "
+                  "lighten it, lower the loads, or raise coupling.max_volume_change knowingly "
                   "(docs/modules/coupling_bounce_back.md, \"Soft shells\")",
                   100.0 * change, p_.max_volume_change, name));
         }
