@@ -203,8 +203,8 @@ TEST_CASE("a soft heavy shell at rest grows a breathing mode from round-off, and
   CHECK(b3 < 1e-6 * a3);
 }
 
-TEST_CASE("the soft heavy shell's breathing is stopped by max_volume_change before it is "
-          "garbage, and internal damping runs it cleanly") {
+TEST_CASE("the soft heavy shell's growing mode is stopped by max_volume_change (late), and "
+          "internal damping runs it cleanly") {
   // The shell of the test above (k 0.8e-4, M 6.12) expanded by 0.1 % (enclosed volume +0.3 %)
   // and released in a quiescent 34^3 box with max_volume_change 0.01. Undamped, the mode grows
   // (kinetic energy 1e-8 at step 1000, 1e-4 at 5500, 1e-2 at 6000) until the enclosed volume is
