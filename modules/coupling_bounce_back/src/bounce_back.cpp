@@ -340,6 +340,7 @@ void BounceBack::bind(Fluid& fluid, std::span<ElasticBody* const> bodies) {
         throw ConfigError(b->name() + ".surfaces." + surf.name, fmt::format("{}", vpf), "3 or 4",
                           "vertices per face");
       std::map<std::pair<std::int32_t, std::int32_t>, int> edges;
+      const std::size_t t0 = s.tri_surface.size(); // this surface's first triangle
       for (std::size_t f = 0; f < surf.face_count(); ++f) {
         const std::int32_t* v = surf.faces.data() + f * std::size_t(vpf);
         for (int k = 0; k < vpf; ++k) {
@@ -363,10 +364,8 @@ void BounceBack::bind(Fluid& fluid, std::span<ElasticBody* const> bodies) {
       if (surf_closed) {
         BodyState::Compartment c;
         c.surface = si;
+        c.t0 = t0;
         c.t1 = s.tri_surface.size();
-        c.t0 = c.t1;
-        while (c.t0 > 0 && s.tri_surface[c.t0 - 1] == si)
-          --c.t0;
         const double v = -signed_volume(b->nodes(), s.tris.data(), c.t0, c.t1);
         if (v > 0) {
           c.volume0 = v;

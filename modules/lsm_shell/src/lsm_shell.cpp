@@ -4,7 +4,6 @@
 #include <capsim/core/error.hpp>
 #include <capsim/core/registry.hpp>
 
-#include <Eigen/Dense>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -328,30 +327,15 @@ void LsmShell::report(GroupReport& r, const Units& units) const {
 void LsmShell::observe(Observables& out) const {
   const NodeSet& s = nodes_;
   const std::size_t N = s.size();
-  double c[3] = {0, 0, 0}, v[3] = {0, 0, 0};
-  for (std::size_t i = 0; i < N; ++i) {
-    c[0] += s.x[i];
-    c[1] += s.y[i];
-    c[2] += s.z[i];
-    v[0] += s.vx[i];
-    v[1] += s.vy[i];
-    v[2] += s.vz[i];
-  }
-  for (int a = 0; a < 3; ++a) {
-    c[a] /= double(N);
-    v[a] /= double(N);
-  }
-  Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d L = Eigen::Vector3d::Zero();
+  const solid::RigidMotion m = solid::rigid_motion(s); // a shell has no fixed nodes
+  const double* c = m.X;
+  const double* v = m.V;
+  const double* w = m.Omega;
   double rg = 0;
   for (std::size_t i = 0; i < N; ++i) {
-    const Eigen::Vector3d r(s.x[i] - c[0], s.y[i] - c[1], s.z[i] - c[2]);
-    const Eigen::Vector3d u(s.vx[i] - v[0], s.vy[i] - v[1], s.vz[i] - v[2]);
-    I += r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose();
-    L += r.cross(u);
-    rg += r.squaredNorm();
+    const double dx = s.x[i] - c[0], dy = s.y[i] - c[1], dz = s.z[i] - c[2];
+    rg += dx * dx + dy * dy + dz * dz;
   }
-  const Eigen::Vector3d w = I.ldlt().solve(L);
   double rm = 0;
   for (std::size_t i = 0; i < per_layer_; ++i) {
     const double dx = s.x[i] - c[0], dy = s.y[i] - c[1], dz = s.z[i] - c[2];

@@ -218,12 +218,19 @@ inline void save_state(NodeSet& n, Workspace& w, int threads) {
   }
 }
 
-/// w.r = gamma_int v_rigid at the current state (free nodes; zero where fixed). Equal node
-/// masses, so X, V, L and I are sums over nodes; a degenerate inertia tensor (fewer than 3
-/// nodes off a line) gives Omega = 0 (damping relative to the translation only).
-inline void rigid_velocity(const NodeSet& n, Workspace& w, double gamma_int) {
+} // namespace detail
+
+/// Rigid motion of a node set's free nodes: centre of mass X, its velocity V and the angular
+/// velocity Omega = I^-1 L about X (equal node masses, so all are sums over nodes). A
+/// degenerate inertia tensor (fewer than 3 free nodes off a line) gives Omega = 0; no free
+/// node gives `free_nodes` = 0 and zeros.
+struct RigidMotion {
+  double X[3] = {0, 0, 0}, V[3] = {0, 0, 0}, Omega[3] = {0, 0, 0};
+  std::size_t free_nodes = 0;
+};
+inline RigidMotion rigid_motion(const NodeSet& n) {
+  RigidMotion m;
   const std::size_t N = n.size();
-  CAPSIM_CHECK(w.rx.size() == N, "internal damping: Workspace not sized for it (resize(n, true))");
   double cx = 0, cy = 0, cz = 0, vx = 0, vy = 0, vz = 0, cnt = 0;
   for (std::size_t i = 0; i < N; ++i) {
     if (n.fixed[i]) continue;
@@ -235,7 +242,7 @@ inline void rigid_velocity(const NodeSet& n, Workspace& w, double gamma_int) {
     vz += n.vz[i];
     cnt += 1;
   }
-  if (cnt == 0) return;
+  if (cnt == 0) return m;
   cx /= cnt, cy /= cnt, cz /= cnt, vx /= cnt, vy /= cnt, vz /= cnt;
   // Angular momentum L and inertia tensor I (symmetric: xx, yy, zz, xy, xz, yz) about X.
   double lx = 0, ly = 0, lz = 0, ixx = 0, iyy = 0, izz = 0, ixy = 0, ixz = 0, iyz = 0;
@@ -265,6 +272,19 @@ inline void rigid_velocity(const NodeSet& n, Workspace& w, double gamma_int) {
     oy = (c01 * lx + c11 * ly + c12 * lz) / det;
     oz = (c02 * lx + c12 * ly + c22 * lz) / det;
   }
+  m = {{cx, cy, cz}, {vx, vy, vz}, {ox, oy, oz}, std::size_t(cnt)};
+  return m;
+}
+
+namespace detail {
+/// w.r = gamma_int v_rigid at the current state (free nodes; zero where fixed).
+inline void rigid_velocity(const NodeSet& n, Workspace& w, double gamma_int) {
+  const std::size_t N = n.size();
+  CAPSIM_CHECK(w.rx.size() == N, "internal damping: Workspace not sized for it (resize(n, true))");
+  const RigidMotion m = rigid_motion(n);
+  if (m.free_nodes == 0) return;
+  const double cx = m.X[0], cy = m.X[1], cz = m.X[2], vx = m.V[0], vy = m.V[1], vz = m.V[2];
+  const double ox = m.Omega[0], oy = m.Omega[1], oz = m.Omega[2];
   for (std::size_t i = 0; i < N; ++i) {
     const double f = n.fixed[i] ? 0.0 : gamma_int;
     const double rx = n.x[i] - cx, ry = n.y[i] - cy, rz = n.z[i] - cz;
