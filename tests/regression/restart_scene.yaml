@@ -7,6 +7,8 @@ bodies:
   - {name: capsule, model: lsm_shell, center: [12, 10, 9.6], radius: 5.0, subdivisions: 2,
      layers: 2, layer_spacing: 1.5, k: 3.0e-2, mass: 4.0}
   - {name: substrate, model: lsm_substrate, nx: 26, ny: 22, nz: 4, k: 5.0e-4}
-coupling: {model: bounce_back}
+# The breathing check in 64-step windows, so that its state crosses every split; it never
+# fires here (at 64 steps this settling capsule's start-up rises for 5 windows and would).
+coupling: {model: bounce_back, breathing_window: 64, breathing_rise: 1.0e30}
 adhesion:
   - {name: bonds, model: bell, between: [capsule, substrate], k_on: 0.02, k_off: 2.0e-3}

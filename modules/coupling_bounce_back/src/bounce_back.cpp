@@ -13,6 +13,7 @@
 #include "raster.hpp"
 
 #include <capsim/core/error.hpp>
+#include <capsim/core/growth_watch.hpp>
 #include <capsim/core/registry.hpp>
 
 #include <fmt/format.h>
@@ -44,6 +45,8 @@ using detail::Hit;
 using detail::Tri;
 
 constexpr double kCs2 = 1.0 / 3.0;
+// Shortest run of rising windows with which the breathing check fires (GrowthWatch).
+constexpr int kBreathingMinWindows = 4;
 
 std::string key(const BounceBackParams& p, const char* name) {
   return p.key_path.empty() ? std::string(name) : p.key_path + "." + name;
@@ -82,6 +85,14 @@ void validate(const BounceBackParams& p) {
     throw ConfigError(key(p, "max_volume_change"), fmt::format("{}", p.max_volume_change), "[0, 1]",
                       "1",
                       "relative change of an enclosed fluid volume that stops the run (0: off)");
+  if (!(p.breathing_window >= 0 && p.breathing_window <= 10000000))
+    throw ConfigError(key(p, "breathing_window"), fmt::format("{}", p.breathing_window),
+                      "[0, 10000000]", "steps",
+                      "window of the enclosed-volume growth check (0: off)");
+  if (!(p.breathing_rise >= 2.0 && p.breathing_rise <= 1e30))
+    throw ConfigError(key(p, "breathing_rise"), fmt::format("{}", p.breathing_rise), "[2, 1e30]",
+                      "1",
+                      "energy factor of a growing enclosed-volume oscillation that stops the run");
 }
 
 /// A solid cell of one body and the surface crossing nearest to it in its column.
@@ -158,6 +169,9 @@ struct BodyState {
     std::uint8_t surface = 0;
     std::size_t t0 = 0, t1 = 0; // its triangles [t0, t1) of `tris`
     double volume0 = 0;         // enclosed volume at bind [dx^3]
+    // V/V0 at every geometry update, watched for an oscillation that keeps growing (the
+    // breathing mode of a soft heavy shell; breathing_window, breathing_rise)
+    GrowthWatch watch{1, 2.0};
   };
   std::vector<Compartment> compartments;
   bool open_checked = false;
@@ -267,6 +281,8 @@ BounceBackParams BounceBackParams::from(const ParamSet& p, const std::string& ke
   r.mass_tolerance = p.real("mass_tolerance");
   r.max_wall_mach = p.real("max_wall_mach");
   r.max_volume_change = p.real("max_volume_change");
+  r.breathing_window = p.integer("breathing_window");
+  r.breathing_rise = p.real("breathing_rise");
   r.verify_links = p.boolean("verify_links");
   r.check_stability = p.boolean("check_stability");
   r.key_path = key_path;
@@ -290,6 +306,14 @@ Schema bounce_back_schema() {
   s.real("max_volume_change", 0.1, 0.0, 1.0, "1",
          "relative change |V/V0 - 1| of the fluid volume a closed body surface encloses (a "
          "capsule's inner layer) at which the run stops with NumericalInstability (0: off)");
+  s.integer("breathing_window", 512, 0, 10000000, "steps",
+            "window of the check for a growing oscillation of a fluid volume a closed body "
+            "surface encloses: the run stops with NumericalInstability when the energy of the "
+            "volume's second difference has risen in 4 or more windows in a row, by "
+            "breathing_rise over them, and steadily over the last 4 (their log-factors "
+            "within 1.5 times of each other: a linear mode's exponential growth) (0: off)");
+  s.real("breathing_rise", 100.0, 2.0, 1e30, "1",
+         "energy factor over a run of rising windows at which the breathing check stops the run");
   s.boolean("check_stability", true,
             "before the run, refuse node masses too light for the explicit coupling "
             "(ConfigError naming bodies[i].mass and the smallest stable mass)");
@@ -369,6 +393,8 @@ void BounceBack::bind(Fluid& fluid, std::span<ElasticBody* const> bodies) {
         const double v = -signed_volume(b->nodes(), s.tris.data(), c.t0, c.t1);
         if (v > 0) {
           c.volume0 = v;
+          c.watch = GrowthWatch(std::max<std::int64_t>(p_.breathing_window, 1), p_.breathing_rise,
+                                kBreathingMinWindows);
           s.compartments.push_back(c);
         }
       }
@@ -1234,13 +1260,38 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
   }
   stats_.links = n;
 
-  // Enclosed fluid keeps its volume: a change means a breathing mode or a leak.
-  if (p_.max_volume_change > 0)
-    for (const BodyState& s : m.bodies)
-      for (const auto& c : s.compartments) {
+  // Enclosed fluid keeps its volume: a change means a breathing mode or a leak; an oscillation
+  // of it that keeps growing, the breathing mode of a soft heavy shell.
+  if (p_.max_volume_change > 0 || p_.breathing_window > 0)
+    for (BodyState& s : m.bodies)
+      for (auto& c : s.compartments) {
         const double change =
             -signed_volume(s.body->nodes(), s.tris.data(), c.t0, c.t1) / c.volume0 - 1.0;
-        if (!(std::abs(change) <= p_.max_volume_change)) {
+        if (p_.breathing_window > 0 && c.watch.add(change)) {
+          const std::string& name = s.body->name();
+          throw NumericalInstability(
+              step.step, "geometry_update", "bounce_back",
+              fmt::format("fluid enclosed by {} surface '{}'", name,
+                          s.body->surfaces()[c.surface].name),
+              c.watch.run_rise(),
+              fmt::format(
+                  "the enclosed fluid's volume oscillates with a growing amplitude: the energy "
+                  "of its second difference rose in each of the last {} windows of {} steps, "
+                  "steadily (exponential growth), by a factor {:.3g} (limit "
+                  "coupling.breathing_rise = {}; growth rate {:.3g} "
+                  "per step, an e-fold of the amplitude every {:.0f} steps). This is the "
+                  "breathing mode of a soft, heavy fluid-filled shell (lsm_shell: small k, "
+                  "large mass; the paper's shell with the neutrally buoyant mass below "
+                  "s ~ 20), which grows from round-off into garbage, or a body ringing that "
+                  "drives it. Damp the shell's deformation without dragging its rigid motion "
+                  "(bodies.{}.internal_damping; 0.05 holds the paper's shell), stiffen or "
+                  "lighten it, damp a ringing substrate (bodies.<substrate>.damping), or set "
+                  "coupling.breathing_window: 0 knowingly (docs/modules/"
+                  "coupling_bounce_back.md, \"Soft shells\")",
+                  c.watch.run_windows(), c.watch.window(), c.watch.run_rise(), p_.breathing_rise,
+                  c.watch.growth_rate(), 2.0 / c.watch.growth_rate(), name));
+        }
+        if (p_.max_volume_change > 0 && !(std::abs(change) <= p_.max_volume_change)) {
           const std::string& name = s.body->name();
           throw NumericalInstability(
               step.step, "geometry_update", "bounce_back",
@@ -1499,6 +1550,12 @@ void BounceBack::save_state(StateWriter& out) const {
                           s.stab.limit,     s.stab.min_mass,     s.stab.alpha_body};
     out.put("stability", std::span<const double>(st));
     put_records(out, s.solid);
+    std::vector<double> watch;
+    for (const auto& c : s.compartments) {
+      const auto w = c.watch.state();
+      watch.insert(watch.end(), w.begin(), w.end());
+    }
+    out.put("breathing_watch", watch);
   }
   {
     // the links' bodies, nodes and weights in link order (gathered from the runs)
@@ -1570,6 +1627,14 @@ void BounceBack::load_state(StateReader& in) {
       r.body = std::uint16_t(body[i]);
       std::memcpy(&r.l1, &l1[i], 4);
       std::memcpy(&r.l2, &l2[i], 4);
+    }
+    constexpr std::size_t nw = GrowthWatch::state_size;
+    std::vector<double> watch(nw * s.compartments.size());
+    in.get("breathing_watch", watch);
+    for (std::size_t k = 0; k < s.compartments.size(); ++k) {
+      std::array<double, nw> w;
+      std::copy_n(watch.begin() + std::ptrdiff_t(nw * k), nw, w.begin());
+      s.compartments[k].watch.set_state(w);
     }
     // Caches of the static-body shortcuts: rebuilt by the next update.
     s.cache_valid = s.unchanged = s.was_static = s.solid_is_kstatic = false;
@@ -1674,9 +1739,15 @@ void BounceBack::observe(Observables& out) const {
     out.add(b + ".fy", "m*dx/dt^2", s.force[1]);
     out.add(b + ".fz", "m*dx/dt^2", s.force[2]);
     out.add(b + ".links", "1", double(s.links));
-    for (const auto& c : s.compartments)
-      out.add(b + "." + s.body->surfaces()[c.surface].name + "_volume_change", "1",
+    for (const auto& c : s.compartments) {
+      const std::string v = b + "." + s.body->surfaces()[c.surface].name;
+      out.add(v + "_volume_change", "1",
               -signed_volume(s.body->nodes(), s.tris.data(), c.t0, c.t1) / c.volume0 - 1.0);
+      if (p_.breathing_window > 0) {
+        out.add(v + "_breathing_energy", "1", c.watch.energy());
+        out.add(v + "_breathing_rise", "1", c.watch.run_rise());
+      }
+    }
   }
   out.add("links", "1", double(stats_.links));
   out.add("solid_cells", "1", double(stats_.solid_cells));

@@ -9,6 +9,7 @@
 
 #include <iostream>
 #include <string>
+#include <tuple>
 #include <utility>
 
 using namespace capsim;
@@ -171,7 +172,7 @@ LbmD3Q19Params box34() {
 /// That shell at rest: capsule kinetic energy after 1000 and after 3000 steps
 /// (docs/modules/coupling_bounce_back.md, "Soft shells").
 std::pair<double, double> resting_shell_energy(double k, double mass, double internal_damping) {
-  Sim s(box34(), coupling::BounceBackParams{.max_volume_change = 0});
+  Sim s(box34(), coupling::BounceBackParams{.max_volume_change = 0, .breathing_window = 0});
   auto* sh = paper_shell_in_box(s, k, mass, internal_damping);
   s.start();
   auto energy = [&] {
@@ -208,12 +209,13 @@ TEST_CASE("the soft heavy shell's growing mode is stopped by max_volume_change (
   // The shell of the test above (k 0.8e-4, M 6.12) expanded by 0.1 % (enclosed volume +0.3 %)
   // and released in a quiescent 34^3 box with max_volume_change 0.01. Undamped, the mode grows
   // (kinetic energy 1e-8 at step 1000, 1e-4 at 5500, 1e-2 at 6000) until the enclosed volume is
-  // 1 % off, at step 6203, and the run stops naming the key and the remedy. The stop comes late
+  // 1 % off, at step 6203, and the run stops naming the key and the remedy (the breathing check,
+  // which stops the same shell much earlier, is off here: next test). The stop comes late
   // in the growth (the energy is mostly in modes that barely change the volume), but it comes;
   // without it the run would go on. With internal_damping 0.3 it rings down and runs 3000 steps.
   auto run = [](double internal_damping,
                 std::int64_t steps) -> std::pair<std::int64_t, std::string> {
-    Sim s(box34(), coupling::BounceBackParams{.max_volume_change = 0.01});
+    Sim s(box34(), coupling::BounceBackParams{.max_volume_change = 0.01, .breathing_window = 0});
     auto* sh = paper_shell_in_box(s, 0.8e-4, 6.12, internal_damping);
     NodeSet& nd = sh->nodes();
     for (std::size_t i = 0; i < nd.size(); ++i) {
@@ -238,4 +240,51 @@ TEST_CASE("the soft heavy shell's growing mode is stopped by max_volume_change (
   CHECK(what.find("coupling.max_volume_change = 0.01") != std::string::npos);
   CHECK(what.find("bodies.capsule.internal_damping") != std::string::npos);
   CHECK(damped == -1);
+}
+
+TEST_CASE("the breathing check stops the soft heavy shell's mode while it is still tiny; a damped "
+          "or a stiff ringing shell runs on") {
+  // The shell of the tests above (k 0.8e-4, M 6.12) at rest with the default coupling: the mode
+  // grows from round-off at 7.5e-3/step in energy and the check (512-step windows, rise 100)
+  // stops the run after 4 rising windows, at step 2,560, with the shell's kinetic energy still
+  // at the 1e-12 level (it would reach 1e-2 by step 8,500). internal_damping 0.3 holds it. A
+  // stable shell (k 8e-3 = the paper's at s = 100, M 3.06) expanded by 1 % and released rings
+  // down with its volume oscillating 1e4 times more than the round-off floor: it runs on.
+  auto run = [](double k, double mass, double internal_damping, double expand,
+                std::int64_t steps) -> std::tuple<std::int64_t, std::string, double> {
+    Sim s(box34(), coupling::BounceBackParams{});
+    auto* sh = paper_shell_in_box(s, k, mass, internal_damping);
+    NodeSet& nd = sh->nodes();
+    for (std::size_t i = 0; i < nd.size(); ++i) {
+      nd.x[i] = 17 + expand * (nd.x[i] - 17);
+      nd.y[i] = 17 + expand * (nd.y[i] - 17);
+      nd.z[i] = 17 + expand * (nd.z[i] - 17);
+    }
+    s.start();
+    std::int64_t stopped = -1;
+    std::string what;
+    try {
+      s.run(steps);
+    } catch (const NumericalInstability& e) {
+      stopped = s.sched->completed_steps();
+      what = e.what();
+    }
+    return {stopped, what, sh->kinetic_energy()};
+  };
+  const auto [stopped, what, ke] = run(0.8e-4, 6.12, 0.0, 1.0, 6000);
+  const auto [damped, none, ke_d] = run(0.8e-4, 6.12, 0.3, 1.0, 3000);
+  const auto [stiff, none2, ke_s] = run(8e-3, 3.06, 0.0, 1.01, 3000);
+  std::cout << fmt::format("breathing check: soft heavy shell stopped at step {} (kinetic energy "
+                           "{:.2e}); internal_damping 0.3: {} ({:.2e}); stiff shell released "
+                           "from 1 %: {} ({:.2e})\n",
+                           stopped, ke, damped < 0 ? "ran 3000 steps" : "stopped", ke_d,
+                           stiff < 0 ? "ran 3000 steps" : "stopped", ke_s);
+  CHECK(stopped > 0);
+  CHECK(stopped <= 3584);
+  CHECK(ke < 1e-9);
+  CHECK(what.find("coupling.breathing_rise = 100") != std::string::npos);
+  CHECK(what.find("bodies.capsule.internal_damping") != std::string::npos);
+  CHECK(what.find("breathing_window: 0") != std::string::npos);
+  CHECK(damped == -1);
+  CHECK(stiff == -1);
 }

@@ -22,7 +22,8 @@
 
 namespace capsim::io {
 
-inline constexpr std::uint32_t checkpoint_format_version = 1;
+// 2: the bounce_back coupling saves its breathing check (GrowthWatch) per compartment.
+inline constexpr std::uint32_t checkpoint_format_version = 2;
 inline constexpr char checkpoint_magic[8] = {'C', 'A', 'P', 'S', 'I', 'M', 'C', 'K'};
 
 /// CRC-32 (zlib's crc32) of a byte string.

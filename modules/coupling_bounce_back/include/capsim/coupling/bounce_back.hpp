@@ -47,6 +47,12 @@
 //     geometry update |V/V0 - 1| > max_volume_change throws NumericalInstability (a growing
 //     breathing mode of a soft heavy shell, or enclosed fluid lost: the ledger above spreads a
 //     compartment's debt over the whole fluid, so a compartment's mass is not conserved alone).
+//   Breathing check: V/V0 of every compartment is fed to a GrowthWatch (capsim/core/
+//     growth_watch.hpp) at every geometry update; when the energy of its second difference per
+//     window of breathing_window steps has risen in 4 or more windows in a row, by
+//     breathing_rise over them, and steadily over the last 4 (exponential growth),
+//     NumericalInstability (the breathing mode of a soft heavy shell, which grows from
+//     round-off: the inner layer moves radially against the enclosed fluid).
 //
 // Geometry algorithm (cost grows with the surface, not with the box)
 //   Inside/outside: each triangle is rasterised onto the vertical lattice lines (x, y integer)
@@ -76,6 +82,9 @@
 //   max_volume_change     real  0.1    1       |V/V0 - 1| of a fluid volume enclosed by a
 //                                              closed surface (a capsule's inner layer) above
 //                                              which the run stops (0: off)
+//   breathing_window      int   512    steps   window of the breathing check (0: off)
+//   breathing_rise        real  100    1       energy factor over 4+ steadily rising windows
+//                                              that stops the run
 //   check_stability       bool  true   -       refuse node masses the explicit coupling
 //                                              cannot carry (ConfigError bodies[i].mass)
 //   verify_links          bool  false  -       check every fluid cell next to solid has a link
@@ -125,6 +134,8 @@ struct BounceBackParams {
   double mass_tolerance = 1e-6;
   double max_wall_mach = 0.5;
   double max_volume_change = 0.1;
+  std::int64_t breathing_window = 512; ///< 0: the growing-oscillation check is off
+  double breathing_rise = 100.0;
   bool verify_links = false;
   bool check_stability = true;
   std::string key_path = "coupling"; ///< prefix of ConfigError key paths
