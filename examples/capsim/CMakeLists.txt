@@ -14,7 +14,7 @@ if(TARGET capsim_warnings)
 endif()
 # The plotting helpers live beside the executable (capsim sweep --plot and capsim run of a
 # study scene look there first).
-foreach(helper capsim-plot-sweep capsim-plot-run)
+foreach(helper capsim-plot-sweep capsim-plot-run capsim-shell-modes)
   set(_src ${CMAKE_CURRENT_SOURCE_DIR}/../../tools/${helper})
   if(EXISTS ${_src})
     add_custom_command(TARGET capsim_driver POST_BUILD

@@ -26,16 +26,22 @@ endif()
 # `capsim sweep` end to end (docs/sweep.md): a tiny fluid-only sweep with 2 workers, re-runs
 # that redo nothing, --only, SIGTERM + continue (bit-identical to an uninterrupted run), a
 # numerical failure, bad sweep files, --slurm, and --plot where a python3 has matplotlib.
-if(Python3_FOUND AND TARGET capsim::lbm_d3q19)
-  set(_plot_python "")
+# The first of the found python3 and /usr/bin/python3 that imports `module`, or "".
+function(capsim_python_with module out)
+  set(_found "")
   foreach(_py IN ITEMS ${Python3_EXECUTABLE} /usr/bin/python3)
-    if(NOT _plot_python AND EXISTS ${_py})
-      execute_process(COMMAND ${_py} -c "import matplotlib" RESULT_VARIABLE _rc OUTPUT_QUIET ERROR_QUIET)
+    if(NOT _found AND EXISTS ${_py})
+      execute_process(COMMAND ${_py} -c "import ${module}" RESULT_VARIABLE _rc OUTPUT_QUIET ERROR_QUIET)
       if(_rc EQUAL 0)
-        set(_plot_python ${_py})
+        set(_found ${_py})
       endif()
     endif()
   endforeach()
+  set(${out} "${_found}" PARENT_SCOPE)
+endfunction()
+
+if(Python3_FOUND AND TARGET capsim::lbm_d3q19)
+  capsim_python_with(matplotlib _plot_python)
   set(_plot_args "")
   if(_plot_python)
     set(_plot_args --python ${_plot_python})
@@ -44,4 +50,19 @@ if(Python3_FOUND AND TARGET capsim::lbm_d3q19)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cases.py
       --driver $<TARGET_FILE:capsim_driver> --work ${CMAKE_CURRENT_BINARY_DIR}/sweep ${_plot_args})
   set_tests_properties(regression:sweep PROPERTIES LABELS "regression" TIMEOUT 300)
+endif()
+
+# The soft heavy shell's breathing mode is the inner layer's uniform radial motion
+# (docs/modules/coupling_bounce_back.md, "Soft shells"), found by tools/capsim-shell-modes on
+# a snapshot; needs a python with numpy.
+if(Python3_FOUND AND TARGET capsim::lbm_d3q19 AND TARGET capsim::lsm_shell AND
+   TARGET capsim::coupling_bounce_back)
+  capsim_python_with(numpy _np_python)
+  if(_np_python)
+    add_test(NAME regression:shell_breathing_mode
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/shell_modes_case.py
+        --driver $<TARGET_FILE:capsim_driver> --source ${PROJECT_SOURCE_DIR}
+        --work ${CMAKE_CURRENT_BINARY_DIR}/shell_modes --python ${_np_python})
+    set_tests_properties(regression:shell_breathing_mode PROPERTIES LABELS "regression" TIMEOUT 300)
+  endif()
 endif()
