@@ -1755,6 +1755,10 @@ void BounceBack::observe(Observables& out) const {
   out.add("uncovered", "1", double(stats_.uncovered));
   out.add("mass_drift", "1", mass_drift());
   out.add("mass_ledger", "m", stats_.ledger());
+  out.add("mass_covered", "m", stats_.mass_covered);
+  out.add("mass_uncovered", "m", stats_.mass_uncovered);
+  out.add("mass_wall", "m", stats_.mass_wall);
+  out.add("mass_spread", "m", stats_.mass_spread);
   out.add("wall_mach", "1", impl_->max_wall_speed / std::sqrt(kCs2));
 }
 
