@@ -45,8 +45,10 @@ using detail::Hit;
 using detail::Tri;
 
 constexpr double kCs2 = 1.0 / 3.0;
-// Shortest run of rising windows with which the breathing check fires (GrowthWatch).
+// The breathing check (GrowthWatch): shortest run of rising windows that fires, and the
+// largest ratio of the log-factors of its last windows (a linear mode's are within +-3 %).
 constexpr int kBreathingMinWindows = 4;
+constexpr double kBreathingSteadiness = 1.5;
 
 std::string key(const BounceBackParams& p, const char* name) {
   return p.key_path.empty() ? std::string(name) : p.key_path + "." + name;
@@ -394,7 +396,7 @@ void BounceBack::bind(Fluid& fluid, std::span<ElasticBody* const> bodies) {
         if (v > 0) {
           c.volume0 = v;
           c.watch = GrowthWatch(std::max<std::int64_t>(p_.breathing_window, 1), p_.breathing_rise,
-                                kBreathingMinWindows);
+                                kBreathingMinWindows, kBreathingSteadiness);
           s.compartments.push_back(c);
         }
       }
@@ -1278,7 +1280,7 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
                   "the enclosed fluid's volume oscillates with a growing amplitude: the energy "
                   "of its second difference rose in each of the last {} windows of {} steps, "
                   "steadily (exponential growth), by a factor {:.3g} (limit "
-                  "coupling.breathing_rise = {}; growth rate {:.3g} "
+                  "coupling.breathing_rise = {}; energy growth rate {:.3g} "
                   "per step, an e-fold of the amplitude every {:.0f} steps). This is the "
                   "breathing mode of a soft, heavy fluid-filled shell (lsm_shell: small k, "
                   "large mass; the paper's shell with the neutrally buoyant mass below "
