@@ -242,8 +242,9 @@ TEST_CASE("the soft heavy shell's growing mode is stopped by max_volume_change (
   CHECK(damped == -1);
 }
 
-TEST_CASE("the breathing check stops the soft heavy shell's mode while it is still tiny, and a damped "
-          "or a stiff ringing shell runs on") {
+TEST_CASE(
+    "the breathing check stops the soft heavy shell's mode while it is still tiny, and a damped "
+    "or a stiff ringing shell runs on") {
   // The shell of the tests above (k 0.8e-4, M 6.12) at rest with the default coupling: the mode
   // grows from round-off at 7.5e-3/step in energy and the check (512-step windows, rise 100)
   // stops the run after 4 rising windows, at step 2,560, with the shell's kinetic energy still
