@@ -180,7 +180,8 @@ void Scheduler::step() {
     a->apply_topology(info);
   lap(Phase::adhesion_topology);
   // 8. geometry_update: links, solid cells and uncovered cells from the new body positions;
-  //    the coupling's own stops (wall Mach number, enclosed fluid volume)
+  //    the coupling's own stops (wall Mach number, enclosed fluid volume, and the breathing
+  //    check: an oscillation of that volume that keeps growing)
   if (sys_.coupling) sys_.coupling->update_geometry(info, sys_.links);
   lap(Phase::geometry_update);
   ++step_;

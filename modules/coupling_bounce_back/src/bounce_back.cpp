@@ -1269,13 +1269,14 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
       for (auto& c : s.compartments) {
         const double change =
             -signed_volume(s.body->nodes(), s.tris.data(), c.t0, c.t1) / c.volume0 - 1.0;
+        const std::string& name = s.body->name();
+        auto where = [&] {
+          return fmt::format("fluid enclosed by {} surface '{}'", name,
+                             s.body->surfaces()[c.surface].name);
+        };
         if (p_.breathing_window > 0 && c.watch.add(change)) {
-          const std::string& name = s.body->name();
           throw NumericalInstability(
-              step.step, "geometry_update", "bounce_back",
-              fmt::format("fluid enclosed by {} surface '{}'", name,
-                          s.body->surfaces()[c.surface].name),
-              c.watch.run_rise(),
+              step.step, "geometry_update", "bounce_back", where(), c.watch.run_rise(),
               fmt::format(
                   "the enclosed fluid's volume oscillates with a growing amplitude: the energy "
                   "of its second difference rose in each of the last {} windows of {} steps, "
@@ -1294,12 +1295,8 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
                   c.watch.growth_rate(), 2.0 / c.watch.growth_rate(), name));
         }
         if (p_.max_volume_change > 0 && !(std::abs(change) <= p_.max_volume_change)) {
-          const std::string& name = s.body->name();
           throw NumericalInstability(
-              step.step, "geometry_update", "bounce_back",
-              fmt::format("fluid enclosed by {} surface '{}'", name,
-                          s.body->surfaces()[c.surface].name),
-              change,
+              step.step, "geometry_update", "bounce_back", where(), change,
               fmt::format(
                   "the enclosed fluid's volume changed by {:+.3g} % since the start (limit "
                   "coupling.max_volume_change = {}). The fluid inside is nearly incompressible, "

@@ -9,7 +9,6 @@
 
 #include <iostream>
 #include <string>
-#include <tuple>
 #include <utility>
 
 using namespace capsim;
@@ -187,6 +186,35 @@ std::pair<double, double> resting_shell_energy(double k, double mass, double int
   s.run(2000);
   return {e1, energy()};
 }
+/// How a run of that shell ends: expanded about the box centre by `expand` and released, run
+/// for `steps` with coupling `cp`. The step of a NumericalInstability and its message (-1 and ""
+/// if it ran through), and the shell's kinetic energy at the end.
+struct ShellRun {
+  std::int64_t stopped = -1;
+  std::string what;
+  double kinetic_energy = 0;
+};
+ShellRun run_released_shell(const coupling::BounceBackParams& cp, double k, double mass,
+                            double internal_damping, double expand, std::int64_t steps) {
+  Sim s(box34(), cp);
+  auto* sh = paper_shell_in_box(s, k, mass, internal_damping);
+  NodeSet& nd = sh->nodes();
+  for (std::size_t i = 0; i < nd.size(); ++i) {
+    nd.x[i] = 17 + expand * (nd.x[i] - 17);
+    nd.y[i] = 17 + expand * (nd.y[i] - 17);
+    nd.z[i] = 17 + expand * (nd.z[i] - 17);
+  }
+  s.start();
+  ShellRun r;
+  try {
+    s.run(steps);
+  } catch (const NumericalInstability& e) {
+    r.stopped = s.sched->completed_steps();
+    r.what = e.what();
+  }
+  r.kinetic_energy = sh->kinetic_energy();
+  return r;
+}
 } // namespace
 
 TEST_CASE("a soft heavy shell at rest grows a breathing mode from round-off, and internal damping "
@@ -210,29 +238,13 @@ TEST_CASE("the soft heavy shell's growing mode is stopped by max_volume_change (
   // and released in a quiescent 34^3 box with max_volume_change 0.01. Undamped, the mode grows
   // (kinetic energy 1e-8 at step 1000, 1e-4 at 5500, 1e-2 at 6000) until the enclosed volume is
   // 1 % off, at step 6203, and the run stops naming the key and the remedy (the breathing check,
-  // which stops the same shell much earlier, is off here: next test). The stop comes late
-  // in the growth (the energy is mostly in modes that barely change the volume), but it comes;
-  // without it the run would go on. With internal_damping 0.3 it rings down and runs 3000 steps.
-  auto run = [](double internal_damping,
-                std::int64_t steps) -> std::pair<std::int64_t, std::string> {
-    Sim s(box34(), coupling::BounceBackParams{.max_volume_change = 0.01, .breathing_window = 0});
-    auto* sh = paper_shell_in_box(s, 0.8e-4, 6.12, internal_damping);
-    NodeSet& nd = sh->nodes();
-    for (std::size_t i = 0; i < nd.size(); ++i) {
-      nd.x[i] = 17 + 1.001 * (nd.x[i] - 17);
-      nd.y[i] = 17 + 1.001 * (nd.y[i] - 17);
-      nd.z[i] = 17 + 1.001 * (nd.z[i] - 17);
-    }
-    s.start();
-    try {
-      s.run(steps);
-    } catch (const NumericalInstability& e) {
-      return {s.sched->completed_steps(), e.what()};
-    }
-    return {-1, ""};
-  };
-  const auto [stopped, what] = run(0.0, 8000);
-  const auto [damped, none] = run(0.3, 3000);
+  // which stops the same shell much earlier, is off here: next test). The stop comes late in
+  // the growth (a 1 % volume change is a large amplitude of the inner layer's breathing), but it
+  // comes; without it the run would go on. With internal_damping 0.3 it rings down and runs
+  // 3000 steps.
+  const coupling::BounceBackParams cp{.max_volume_change = 0.01, .breathing_window = 0};
+  const auto [stopped, what, ke] = run_released_shell(cp, 0.8e-4, 6.12, 0.0, 1.001, 8000);
+  const auto [damped, none, ke_d] = run_released_shell(cp, 0.8e-4, 6.12, 0.3, 1.001, 3000);
   std::cout << fmt::format("soft heavy shell expanded 0.1 %: undamped stopped at step {}; "
                            "internal_damping 0.3: {}\n",
                            stopped, damped < 0 ? "ran 3000 steps" : "stopped");
@@ -251,30 +263,10 @@ TEST_CASE(
   // at the 1e-12 level (it would reach 1e-2 by step 8,500). internal_damping 0.3 holds it. A
   // stable shell (k 8e-3 = the paper's at s = 100, M 3.06) expanded by 1 % and released rings
   // down with its volume oscillating 1e4 times more than the round-off floor: it runs on.
-  auto run = [](double k, double mass, double internal_damping, double expand,
-                std::int64_t steps) -> std::tuple<std::int64_t, std::string, double> {
-    Sim s(box34(), coupling::BounceBackParams{});
-    auto* sh = paper_shell_in_box(s, k, mass, internal_damping);
-    NodeSet& nd = sh->nodes();
-    for (std::size_t i = 0; i < nd.size(); ++i) {
-      nd.x[i] = 17 + expand * (nd.x[i] - 17);
-      nd.y[i] = 17 + expand * (nd.y[i] - 17);
-      nd.z[i] = 17 + expand * (nd.z[i] - 17);
-    }
-    s.start();
-    std::int64_t stopped = -1;
-    std::string what;
-    try {
-      s.run(steps);
-    } catch (const NumericalInstability& e) {
-      stopped = s.sched->completed_steps();
-      what = e.what();
-    }
-    return {stopped, what, sh->kinetic_energy()};
-  };
-  const auto [stopped, what, ke] = run(0.8e-4, 6.12, 0.0, 1.0, 6000);
-  const auto [damped, none, ke_d] = run(0.8e-4, 6.12, 0.3, 1.0, 3000);
-  const auto [stiff, none2, ke_s] = run(8e-3, 3.06, 0.0, 1.01, 3000);
+  const coupling::BounceBackParams cp{};
+  const auto [stopped, what, ke] = run_released_shell(cp, 0.8e-4, 6.12, 0.0, 1.0, 6000);
+  const auto [damped, none, ke_d] = run_released_shell(cp, 0.8e-4, 6.12, 0.3, 1.0, 3000);
+  const auto [stiff, none2, ke_s] = run_released_shell(cp, 8e-3, 3.06, 0.0, 1.01, 3000);
   std::cout << fmt::format("breathing check: soft heavy shell stopped at step {} (kinetic energy "
                            "{:.2e}); internal_damping 0.3: {} ({:.2e}); stiff shell released "
                            "from 1 %: {} ({:.2e})\n",
