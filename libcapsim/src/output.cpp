@@ -233,7 +233,10 @@ std::vector<std::vector<double>> read_csv_columns(const std::string& path,
 }
 
 namespace {
-nlohmann::json study_summary(const StudyOutputs& st, const std::string& dir, bool completed) {
+// `step`, `com_x`: the capsule's centre at the end of the run (the last timeseries row is
+// earlier when the interval does not divide the run: it is appended to the rows then).
+nlohmann::json study_summary(const StudyOutputs& st, const std::string& dir, bool completed,
+                             double step, double com_x) {
   using nlohmann::json;
   json j = json::object();
   json q = json::object();
@@ -244,7 +247,11 @@ nlohmann::json study_summary(const StudyOutputs& st, const std::string& dir, boo
   j["quantities"] = q;
   j["capsule"] = st.capsule;
   j["floor_z"] = st.floor_z;
-  const auto cols = read_csv_columns(dir + "/timeseries.csv", {"step", st.capsule + ".com_x"});
+  auto cols = read_csv_columns(dir + "/timeseries.csv", {"step", st.capsule + ".com_x"});
+  if (!cols[0].empty() && cols[0].back() < step && std::isfinite(com_x)) {
+    cols[0].push_back(step);
+    cols[1].push_back(com_x);
+  }
   if (cols[0].empty()) {
     j["regime"] = "undetermined";
     j["regime_reason"] = "timeseries.csv has no rows with " + st.capsule + ".com_x";
@@ -490,7 +497,11 @@ void OutputWriter::write_summary(const Scheduler& s, const std::string& status) 
     fin[obs.names()[i]] = std::isfinite(v) ? json(v) : json(nullptr);
   }
   j["final"] = fin;
-  if (study_.on) j["study"] = study_summary(study_, dir_, status == "completed");
+  if (study_.on) {
+    const auto x = fin.find(study_.capsule + ".com_x");
+    j["study"] = study_summary(study_, dir_, status == "completed", double(s.completed_steps()),
+                               x != fin.end() && x->is_number() ? x->get<double>() : NAN);
+  }
   write_file_atomic(dir_ + "/summary.json", j.dump(2) + "\n");
 }
 

@@ -114,3 +114,44 @@ study: {capsule: capsule, substrate: substrate, adhesion: glue, shear_rate: 1.0,
   CHECK(double(rows) == bonds_at_40);
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("a study's mean velocity ends at the run's last step, not at the last row",
+          "[outputs][study]") {
+  Registry reg;
+  register_builtin_modules(reg);
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "capsim_test_mean_velocity").string();
+  std::filesystem::remove_all(dir);
+  // 70 steps, rows every 20: the last row is at step 60, a quarter of the run at 17.5.
+  const Scene scene = load_scene_string(R"(
+run: {steps: 70, seed: 3}
+output: {timeseries_interval: 20}
+fluid: {model: lbm_d3q19, nx: 24, ny: 24, nz: 20, tau: 1.0, top_wall_start_step: 0}
+bodies:
+  - {name: capsule, model: lsm_shell, center: [12, 12, 11.0], radius: 6.0, subdivisions: 2,
+     k: 0.05, mass: 3.0}
+  - {name: substrate, model: lsm_substrate, nx: 26, ny: 26, nz: 4, origin: [-0.5, -0.5, -0.5],
+     k: 0.01}
+coupling: {model: bounce_back}
+adhesion:
+  - {name: glue, model: bell, between: [capsule, substrate], kappa: 1.0e-4, k_on: 2.0e-2,
+     k_off: 5.0e-3}
+study: {capsule: capsule, substrate: substrate, adhesion: glue, shear_rate: 500}
+)",
+                                        reg, {"output.dir=" + dir});
+  auto sys = build_system(scene, reg, Log{});
+  Scheduler s(*sys, scene.run);
+  io::OutputWriter out(scene, scene.output.dir);
+  out.enable_study(reg);
+  s.run(scene.run.steps, &out);
+  const auto ts = io::read_csv_columns(dir + "/timeseries.csv", {"step", "capsule.com_x"});
+  REQUIRE(ts[0] == std::vector<double>{0, 20, 40, 60});
+  std::ifstream js(dir + "/summary.json");
+  const auto summary = nlohmann::json::parse(js);
+  const double x_end = summary["final"]["capsule.com_x"].get<double>();
+  CHECK(std::abs(x_end - ts[1][3]) > 1e-9); // the last 10 steps moved the capsule
+  const double x_quarter = ts[1][0] + (17.5 / 20) * (ts[1][1] - ts[1][0]);
+  CHECK(summary["study"]["mean_velocity"].get<double>() ==
+        Approx((x_end - x_quarter) / (70 - 17.5)).epsilon(1e-12));
+  std::filesystem::remove_all(dir);
+}
