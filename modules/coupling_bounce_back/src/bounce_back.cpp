@@ -218,6 +218,9 @@ struct detail::BounceBackState {
   std::vector<BodyState> bodies;
 
   std::vector<std::uint32_t> stamp; // 2 epoch: solid now; 2 epoch + 1: uncovered now
+  // The fluid's region labels (Fluid::cell_regions, written here; mass_regions): 0 the outer
+  // fluid, 1 fluid enclosed by closed bodies. Null without mass_regions.
+  std::uint16_t* regions = nullptr;
   std::uint32_t epoch = 0;
   std::vector<std::uint32_t> linkbits; // bit q: link (cell, q) exists; bit 31: cell verified
 
@@ -281,6 +284,7 @@ BounceBackParams BounceBackParams::from(const ParamSet& p, const std::string& ke
   r.mass_correction = p.boolean("mass_correction");
   r.mass_correction_limit = p.real("mass_correction_limit");
   r.mass_tolerance = p.real("mass_tolerance");
+  r.mass_regions = p.boolean("mass_regions");
   r.max_wall_mach = p.real("max_wall_mach");
   r.max_volume_change = p.real("max_volume_change");
   r.breathing_window = p.integer("breathing_window");
@@ -303,6 +307,12 @@ Schema bounce_back_schema() {
   s.real("mass_tolerance", 1e-6, 0.0, 0.1, "1",
          "relative fluid mass drift |M - M0|/M0 above which the correction spreads the ledger's "
          "debt over all fluid cells at rest (one pass over the fluid)");
+  s.boolean("mass_regions", true,
+            "keep the fluid that closed bodies enclose (a capsule's interior: every connected "
+            "fluid region but the largest, labelled at the first geometry update) out of the "
+            "ledger's repayment: only the outer fluid's debt is repaid, over the outer fluid; "
+            "the enclosed fluid keeps the mass its wall terms and cell transitions give it "
+            "(false: one global ledger over all fluid cells, before session 9)");
   s.real("max_wall_mach", 0.5, 0.0, 1.5, "1",
          "wall Mach number |u_w|/c_s at which the run stops with NumericalInstability", true);
   s.real("max_volume_change", 0.1, 0.0, 1.0, "1",
@@ -338,6 +348,7 @@ void BounceBack::bind(Fluid& fluid, std::span<ElasticBody* const> bodies) {
                                   "D3Q19; fluid '{}' has {} directions",
                                   fluid.model(), fluid.directions()));
   m.fluid = &fluid;
+  m.regions = p_.mass_regions ? fluid.cell_regions().data() : nullptr;
   m.ext = fluid.extent();
   m.nxy = std::int64_t(m.ext.nx) * m.ext.ny;
   m.ncell = m.nxy * m.ext.nz;
@@ -648,6 +659,48 @@ void raster_body(const detail::BounceBackState& m, BodyState& s, int threads, co
 #pragma omp parallel for schedule(static, 1) num_threads(nch)
   for (int c = 0; c < nch; ++c)
     run(c);
+}
+
+// Region labels of the fluid cells (mass_regions), at the first geometry update: connected
+// components over the 18 lattice links (periodic in x and y, bounded in z); the largest is the
+// outer fluid (0), all others are enclosed (1). Returns the number of enclosed cells. Runs
+// once, in initialise(), so its work arrays are not kept.
+std::int64_t label_regions(const detail::BounceBackState& m, const std::uint8_t* flags) {
+  const std::size_t n = std::size_t(m.ncell);
+  constexpr std::int32_t unseen = -1;
+  std::vector<std::int32_t> comp(n, unseen);
+  std::vector<std::int64_t> size, queue;
+  queue.reserve(n);
+  for (std::size_t c0 = 0; c0 < n; ++c0) {
+    if (flags[c0] != cell_fluid || comp[c0] != unseen) continue;
+    const auto id = std::int32_t(size.size());
+    std::int64_t count = 0;
+    queue.clear();
+    queue.push_back(std::int64_t(c0));
+    comp[c0] = id;
+    for (std::size_t h = 0; h < queue.size(); ++h) {
+      const std::int64_t c = queue[h];
+      ++count;
+      const int z = int(c / m.nxy), y = int((c % m.nxy) / m.ext.nx), x = int(c % m.ext.nx);
+      for (int q = 1; q < 19; ++q) {
+        const int zz = z + m.c[q][2];
+        if (zz < 0 || zz >= m.ext.nz) continue;
+        const std::int64_t nb = m.wrap_cell(x + m.c[q][0], y + m.c[q][1], zz);
+        if (flags[std::size_t(nb)] != cell_fluid || comp[std::size_t(nb)] != unseen) continue;
+        comp[std::size_t(nb)] = id;
+        queue.push_back(nb);
+      }
+    }
+    size.push_back(count);
+  }
+  const auto outer = std::int32_t(std::max_element(size.begin(), size.end()) - size.begin());
+  std::int64_t enclosed = 0;
+  for (std::size_t c = 0; c < n; ++c) {
+    const bool in = comp[c] != unseen && comp[c] != outer;
+    m.regions[c] = in ? 1 : 0;
+    enclosed += in;
+  }
+  return enclosed;
 }
 
 // Classification of one body from its z crossings: sorted per column -> solid cells
@@ -1010,6 +1063,10 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
           s.imp[3 * std::size_t(id[k]) + std::size_t(a)] += lw[k] * j[a];
       s.imp_pending = true;
       stats_.mass_covered += rho;
+      if (m.regions && m.regions[c]) {
+        stats_.mass_enclosed -= rho;
+        --stats_.enclosed_cells;
+      }
     }
   }
   for (const SolidRec& r : m.covered)
@@ -1022,14 +1079,15 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
     m.re_ux.clear();
     m.re_uy.clear();
     m.re_uz.clear();
-    // Ledger debt: what the fluid has lost so far; shared over the cells uncovered now.
-    const double debt = -(stats_.ledger());
+    // Ledger debt: what the (outer) fluid has lost so far; shared over the cells uncovered now
+    // (those of the outer fluid).
+    const double debt = -stats_.outer_ledger();
     const double share = p_.mass_correction ? debt / double(m.uncovered.size()) : 0.0;
     for (const SolidRec& r : m.uncovered) {
       const std::int64_t c = r.cell;
       const int z = int(c / m.nxy), y = int((c % m.nxy) / m.ext.nx), x = int(c % m.ext.nx);
       double sum = 0;
-      int n = 0;
+      int n = 0, n_enclosed = 0;
       for (int q = 1; q < 19; ++q) {
         const int zz = z + m.c[q][2];
         if (zz < 0 || zz >= nz) continue;
@@ -1037,10 +1095,18 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
         if (flags[std::size_t(nb)] != cell_fluid || m.stamp[std::size_t(nb)] == E_unc) continue;
         sum += F.rho[std::size_t(nb)];
         ++n;
+        if (m.regions) n_enclosed += m.regions[nb] != 0;
       }
       double rho = n > 0 ? sum / n : stats_.rho_ref;
-      const double lim = p_.mass_correction_limit * rho;
-      rho += std::clamp(share, -lim, lim);
+      // The region of the fluid it joins: enclosed if all its fluid neighbours are; a cell
+      // between both is a breach of the enclosing body (it joins the outer fluid).
+      const bool enclosed = n_enclosed > 0 && n_enclosed == n;
+      if (n_enclosed > 0 && n_enclosed < n) ++stats_.region_breaches;
+      if (m.regions) m.regions[c] = enclosed ? 1 : 0;
+      if (!enclosed) {
+        const double lim = p_.mass_correction_limit * rho;
+        rho += std::clamp(share, -lim, lim);
+      }
       std::int32_t id[3];
       double lw[3];
       tri_nodes(r, id, lw);
@@ -1059,6 +1125,10 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
       m.re_uy.push_back(u[1]);
       m.re_uz.push_back(u[2]);
       stats_.mass_uncovered += rho;
+      if (enclosed) {
+        stats_.mass_enclosed += rho;
+        ++stats_.enclosed_cells;
+      }
     }
     fluid.reinitialise(m.re_cell, m.re_rho, m.re_ux, m.re_uy, m.re_uz);
     stats_.uncovered += std::int64_t(m.uncovered.size());
@@ -1396,17 +1466,20 @@ void BounceBack::update_geometry(const StepInfo& step, BoundaryLinks& L) {
     stats_.mass_initial = mass;
     const double nfluid = double(m.ncell) - double(stats_.solid_cells);
     stats_.rho_ref = nfluid > 0 ? mass / nfluid : 1.0;
+    if (m.regions) stats_.enclosed_cells = label_regions(m, flags.data());
     m.first = false;
   } else if (p_.mass_correction) {
-    // The debt the uncovered cells did not take (it is mostly the solid volume's fluctuation on
-    // the lattice): spread over all fluid cells at rest, momentum unchanged.
-    const double debt = -stats_.ledger();
-    const double nfluid = double(m.ncell) - double(stats_.solid_cells);
+    // The outer fluid's debt the uncovered cells did not take (it is mostly the solid volume's
+    // fluctuation on the lattice): spread over the outer fluid's cells at rest, momentum
+    // unchanged.
+    const double debt = -stats_.outer_ledger();
+    const double nfluid =
+        double(m.ncell) - double(stats_.solid_cells) - double(stats_.enclosed_cells);
     if (nfluid > 0 && std::abs(debt) > p_.mass_tolerance * stats_.mass_initial) {
-      // deferred: the fluid's next update adds it (no pass of its own); every cell has the
-      // fluid's initial region label 0
-      const double drho[1] = {debt / nfluid};
-      fluid.add_density(drho);
+      // deferred: the fluid's next update adds it (no pass of its own); region 1 (enclosed)
+      // gets nothing
+      const double drho[2] = {debt / nfluid, 0.0};
+      fluid.add_density(std::span<const double>(drho, m.regions ? 2 : 1));
       stats_.mass_spread += drho[0] * nfluid;
     }
   }
@@ -1434,7 +1507,8 @@ void BounceBack::hydrodynamic_forces(const StepInfo& step, const BoundaryLinks& 
       prc[q][k] = pr * m.c[q][k];
     w2[q] = 2.0 * m.w[q];
   }
-  double wall_mass = 0;
+  double wall_mass = 0, wall_enclosed = 0;
+  const std::uint16_t* regions = stats_.enclosed_cells > 0 ? m.regions : nullptr;
   const double *px = L.px.data(), *py = L.py.data(), *pz = L.pz.data();
   const double *ux = L.ux.data(), *uy = L.uy.data(), *uz = L.uz.data();
   // `wall`: add the link's moving-wall mass to wall_mass. Skipped (std::false_type) for a body
@@ -1458,7 +1532,9 @@ void BounceBack::hydrodynamic_forces(const StepInfo& step, const BoundaryLinks& 
       }
       if constexpr (decltype(wall)::value) {
         const double cu = m.c[q][0] * ux[l] + m.c[q][1] * uy[l] + m.c[q][2] * uz[l];
-        wall_mass -= w2[q] * cu / kCs2;
+        const double dm = w2[q] * cu / kCs2;
+        wall_mass -= dm;
+        if (regions && regions[L.cell[l]]) wall_enclosed -= dm;
       }
     }
   };
@@ -1480,6 +1556,7 @@ void BounceBack::hydrodynamic_forces(const StepInfo& step, const BoundaryLinks& 
       with_wall(std::false_type{});
   }
   stats_.mass_wall += wall_mass * stats_.rho_ref;
+  stats_.mass_enclosed += wall_enclosed * stats_.rho_ref;
   const bool avg = p_.average_two_steps;
   for (BodyState& s : m.bodies) {
     NodeSet& nd = s.body->nodes();
@@ -1580,6 +1657,9 @@ void BounceBack::save_state(StateWriter& out) const {
   const double ledger[6] = {stats_.mass_covered, stats_.mass_uncovered, stats_.mass_wall,
                             stats_.mass_initial, stats_.rho_ref,        stats_.mass_spread};
   out.put("ledger", std::span<const double>(ledger));
+  out.put_value("mass_enclosed", stats_.mass_enclosed);
+  const std::int64_t enclosed[2] = {stats_.enclosed_cells, stats_.region_breaches};
+  out.put("enclosed", std::span<const std::int64_t>(enclosed));
 }
 
 void BounceBack::load_state(StateReader& in) {
@@ -1689,6 +1769,11 @@ void BounceBack::load_state(StateReader& in) {
   stats_.mass_initial = ledger[3];
   stats_.rho_ref = ledger[4];
   stats_.mass_spread = ledger[5];
+  stats_.mass_enclosed = in.get_value<double>("mass_enclosed");
+  std::int64_t enclosed[2];
+  in.get("enclosed", std::span<std::int64_t>(enclosed));
+  stats_.enclosed_cells = enclosed[0];
+  stats_.region_breaches = enclosed[1];
   std::fill(m.stamp.begin(), m.stamp.end(), 0u);
   std::fill(m.smark.begin(), m.smark.end(), std::uint8_t(0));
   std::fill(m.touch.begin(), m.touch.end(), std::uint8_t(0));
@@ -1758,6 +1843,9 @@ void BounceBack::observe(Observables& out) const {
   out.add("mass_uncovered", "m", stats_.mass_uncovered);
   out.add("mass_wall", "m", stats_.mass_wall);
   out.add("mass_spread", "m", stats_.mass_spread);
+  out.add("mass_enclosed", "m", stats_.mass_enclosed);
+  out.add("enclosed_cells", "cells", double(stats_.enclosed_cells));
+  out.add("region_breaches", "cells", double(stats_.region_breaches));
   out.add("wall_mach", "1", impl_->max_wall_speed / std::sqrt(kCs2));
 }
 

@@ -281,3 +281,92 @@ TEST_CASE(
   CHECK(damped == -1);
   CHECK(stiff == -1);
 }
+
+namespace {
+struct EnclosedRun {
+  double max_volume_change = 0; // largest |V/V0 - 1| of the inner layer's fluid
+  double drift = 0;             // largest |M - M0|/M0 of the whole fluid
+  double outer_drift = 0;       // largest |M - M0 - mass_enclosed|/M0 (the part repaid)
+  double ledger_error = 0;      // largest |ledger - (M - M0)|/M0
+  // largest |mass_enclosed - rho_ref (N - N0)|/(rho_ref N0), N the enclosed cells: the
+  // enclosed fluid's lattice mass follows its cell count at a constant density
+  double enclosed_density = 0;
+  double distance = 0; // how far the capsule travelled [dx]
+  std::int64_t cells0 = 0, cells_inside0 = 0, breaches = 0;
+};
+// A capsule (R 6, subdivisions 2, k 0.05, M 3) low in a Couette cell (32 x 24 x 24, top wall
+// 0.04): it travels ~50 dx in 4000 steps, its surfaces covering and uncovering cells.
+EnclosedRun run_enclosed(bool regions) {
+  LbmD3Q19Params fp;
+  fp.nx = 32;
+  fp.ny = fp.nz = 24;
+  fp.top_wall_velocity = 0.04;
+  coupling::BounceBackParams cp;
+  cp.mass_regions = regions;
+  cp.max_volume_change = 0;
+  Sim s(fp, cp);
+  body::ShellParams sp;
+  sp.center = {16, 12, 8.5};
+  sp.radius = 6;
+  sp.subdivisions = 2;
+  sp.k = 0.05;
+  sp.integrator.mass = 3.0;
+  auto* sh = s.add(std::make_unique<body::LsmShell>("capsule", sp, "bodies[0]"));
+  s.start();
+  EnclosedRun r;
+  const auto& st = s.cpl->stats();
+  r.cells0 = st.enclosed_cells;
+  for (const Surface& surf : sh->surfaces())
+    if (surf.name == "inner") r.cells_inside0 = std::int64_t(cells_inside(surf, sh->nodes()));
+  const double x0 = sh->nodes().x[0];
+  double m0 = 0, px, py, pz;
+  s.fluid->totals(m0, px, py, pz);
+  for (int k = 0; k < 200; ++k) {
+    s.run(20);
+    Observables obs;
+    s.cpl->observe(obs);
+    for (std::size_t i = 0; i < obs.names().size(); ++i)
+      if (obs.names()[i] == "capsule.inner_volume_change")
+        r.max_volume_change = std::max(r.max_volume_change, std::abs(obs.values()[i]));
+    double m;
+    s.fluid->totals(m, px, py, pz);
+    r.drift = std::max(r.drift, std::abs(m - m0) / m0);
+    r.outer_drift = std::max(r.outer_drift, std::abs(m - m0 - st.mass_enclosed) / m0);
+    r.ledger_error = std::max(r.ledger_error, std::abs(st.ledger() - (m - m0)) / m0);
+    if (r.cells0 > 0)
+      r.enclosed_density =
+          std::max(r.enclosed_density,
+                   std::abs(st.mass_enclosed - st.rho_ref * double(st.enclosed_cells - r.cells0)) /
+                       (st.rho_ref * double(r.cells0)));
+  }
+  r.distance = sh->nodes().x[0] - x0;
+  r.breaches = st.region_breaches;
+  return r;
+}
+} // namespace
+
+TEST_CASE("the fluid a capsule encloses keeps its volume: the mass ledger repays only the outer "
+          "fluid (mass_regions), and one global ledger changes it by percent") {
+  const EnclosedRun a = run_enclosed(true), b = run_enclosed(false);
+  std::cout << fmt::format(
+      "capsule travelling {:.1f} dx: enclosed cells {} (inside the inner layer {}), max |V/V0 - "
+      "1| {:.3f} % with mass_regions, {:.3f} % with one ledger; max |M - M0|/M0 {:.2e} (outer "
+      "fluid {:.2e}) and {:.2e}; ledger error {:.1e}, {:.1e}; enclosed mass off its cell count "
+      "{:.3f} %\n",
+      a.distance, a.cells0, a.cells_inside0, 100 * a.max_volume_change, 100 * b.max_volume_change,
+      a.drift, a.outer_drift, b.drift, a.ledger_error, b.ledger_error, 100 * a.enclosed_density);
+  CHECK(a.distance > 30);
+  // the labels at the first update: the fluid cells inside the inner layer
+  CHECK(a.cells0 == a.cells_inside0);
+  CHECK(b.cells0 == 0);
+  CHECK(a.breaches == 0);
+  CHECK(a.max_volume_change < 0.01);
+  CHECK(b.max_volume_change > 0.03);
+  // the ledger stays exact, the outer fluid's part is repaid to the tolerance (plus a step's
+  // moving-wall mass), the enclosed fluid's own small imbalance is left
+  CHECK(a.ledger_error < 1e-9);
+  CHECK(b.ledger_error < 1e-9);
+  CHECK(a.outer_drift < 1e-5);
+  CHECK(b.drift < 1e-5);
+  CHECK(a.enclosed_density < 0.01);
+}

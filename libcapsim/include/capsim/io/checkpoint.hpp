@@ -23,7 +23,7 @@
 namespace capsim::io {
 
 // 2: the bounce_back coupling saves its breathing check (GrowthWatch) per compartment.
-inline constexpr std::uint32_t checkpoint_format_version = 2;
+inline constexpr std::uint32_t checkpoint_format_version = 3;
 inline constexpr char checkpoint_magic[8] = {'C', 'A', 'P', 'S', 'I', 'M', 'C', 'K'};
 
 /// CRC-32 (zlib's crc32) of a byte string.

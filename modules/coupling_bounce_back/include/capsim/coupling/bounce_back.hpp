@@ -41,12 +41,22 @@
 //     drho = D / (fluid cells) (Fluid::add_density: momentum unchanged), so |M - M0| stays
 //     below mass_tolerance M0 plus one step's moving-wall mass. It absorbs the fluctuation of
 //     the solid volume on the lattice (a sphere R 5 translating: +-5 cells).
+//   Regions (mass_regions: true): at the first geometry update the fluid cells are labelled by
+//     connected component over the 18 links: the largest is the outer fluid (label 0), every
+//     other is enclosed (label 1: a capsule's interior, a pocket). An uncovered cell takes
+//     label 1 if all its fluid neighbours have it, else 0 (a breach if they are mixed). The
+//     terms of enclosed cells and links form D_enclosed, which is never repaid (the enclosed
+//     fluid's moving-wall mass between cell transitions is its compression, and over a
+//     transition it balances the covered or uncovered cell); only D - D_enclosed is, through
+//     the outer fluid's uncovered cells and then over the outer fluid's cells. With one
+//     global ledger (false) the enclosed fluid shares the repayment of the outer fluid's debt
+//     in proportion to its cells, and a capsule lost 1-2 % of its volume that way.
 //   Enclosed fluid volume: a closed surface whose fluid-side normals point into the region it
 //     encloses (a shell's inner layer) bounds a fluid compartment, V = -(1/6) sum_triangles
 //     a.(b x c), V0 at bind. The observable <body>.<surface>_volume_change is V/V0 - 1; at every
 //     geometry update |V/V0 - 1| > max_volume_change throws NumericalInstability (a growing
-//     breathing mode of a soft heavy shell, or enclosed fluid lost: the ledger above spreads a
-//     compartment's debt over the whole fluid, so a compartment's mass is not conserved alone).
+//     breathing mode of a soft heavy shell, a breach, or, with mass_regions: false, enclosed
+//     fluid lost to the global ledger).
 //   Breathing check: V/V0 of every compartment is fed to a GrowthWatch (capsim/core/
 //     growth_watch.hpp) at every geometry update; when the energy of its second difference per
 //     window of breathing_window steps has risen in 4 or more windows in a row, by
@@ -78,6 +88,8 @@
 //   mass_correction_limit real  0.01   1       max relative density change per uncovered cell
 //   mass_tolerance        real  1e-6   1       relative drift above which the debt is spread
 //                                              over all fluid cells (mass_correction)
+//   mass_regions          bool  true   -       repay only the outer fluid's debt, over the
+//                                              outer fluid (enclosed fluid kept apart)
 //   max_wall_mach         real  0.5    1       |u_w|/c_s above this stops the run
 //   max_volume_change     real  0.1    1       |V/V0 - 1| of a fluid volume enclosed by a
 //                                              closed surface (a capsule's inner layer) above
@@ -132,6 +144,7 @@ struct BounceBackParams {
   bool mass_correction = true;
   double mass_correction_limit = 0.01;
   double mass_tolerance = 1e-6;
+  bool mass_regions = true;
   double max_wall_mach = 0.5;
   double max_volume_change = 0.1;
   std::int64_t breathing_window = 512; ///< 0: the growing-oscillation check is off
@@ -173,8 +186,15 @@ struct BounceBackStats {
   double mass_spread = 0;         ///< mass the correction spread over all fluid cells [m]
   double mass_initial = 0;        ///< fluid mass after the first geometry update [m]
   double rho_ref = 1;             ///< reference density of the ledger [m/dx^3]
+  /// The enclosed fluid's share of the ledger (uncovered - covered + moving-wall mass of its
+  /// cells and links; mass_regions), never repaid [m].
+  double mass_enclosed = 0;
+  std::int64_t enclosed_cells = 0;  ///< fluid cells labelled enclosed (region 1) now
+  std::int64_t region_breaches = 0; ///< uncovered cells with outer and enclosed neighbours
   /// Estimated fluid mass change since the first update (the ledger) [m].
   double ledger() const { return mass_uncovered - mass_covered + mass_wall + mass_spread; }
+  /// The outer fluid's part of it, the part the correction repays [m].
+  double outer_ledger() const { return ledger() - mass_enclosed; }
 };
 
 class BounceBack final : public Coupling {
