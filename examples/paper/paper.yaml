@@ -16,11 +16,6 @@
 #    fluid-filled shell grows from round-off); damping relative to the shell's rigid motion
 #    removes it without dragging the rolling capsule (docs/modules/coupling_bounce_back.md,
 #    "Soft shells").
-#  * coupling.mass_tolerance 1e-3 instead of the default 1e-6: with the default, the mass
-#    ledger's spread of the moving-wall mass over the whole fluid drives a burst at s = 1 near
-#    step 9,500 (capsule kinetic energy x 1e6, enclosed volume -1.1 %, the capsule lifted by
-#    0.32 dx); with 1e-3 (a uniform density drift of at most 1e-3 before it is repaid) the run
-#    is clean to step 40,000 (docs/modules/coupling_bounce_back.md, "The enclosed volume").
 #  * The controls below give the raw values: E_cap from k_cap = 0.8e-4 (Phi = 0.62 with the
 #    paper's kappa = 3e-7), gamma_dot_0 = V_w/H = 1e-4/45 per step.
 run: {steps: 2000000, seed: 1, threads: 2, check_interval: 1000}
@@ -49,7 +44,7 @@ bodies:
     ny: 42
     nz: 9
     origin: [-0.5, -0.5, -0.5]
-coupling: {model: bounce_back, average_two_steps: true, mass_tolerance: 1.0e-3}
+coupling: {model: bounce_back, average_two_steps: true}
 adhesion:
   - {name: bonds, model: bell, between: [capsule, substrate], l_eq: 2.0, r0_kappa_over_kT: 0.9,
      u_s_over_kappa: 14.4, l_s: 0.75}
