@@ -1844,8 +1844,8 @@ void BounceBack::observe(Observables& out) const {
   out.add("mass_wall", "m", stats_.mass_wall);
   out.add("mass_spread", "m", stats_.mass_spread);
   out.add("mass_enclosed", "m", stats_.mass_enclosed);
-  out.add("enclosed_cells", "cells", double(stats_.enclosed_cells));
-  out.add("region_breaches", "cells", double(stats_.region_breaches));
+  out.add("enclosed_cells", "1", double(stats_.enclosed_cells));
+  out.add("region_breaches", "1", double(stats_.region_breaches));
   out.add("wall_mach", "1", impl_->max_wall_speed / std::sqrt(kCs2));
 }
 
