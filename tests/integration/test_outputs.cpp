@@ -56,13 +56,15 @@ adhesion:
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("a study writes profiles.csv and the Bell bonds' state at study.profile_step",
-          "[outputs][study]") {
+namespace {
+// A capsule over a substrate with Bell bonds in a 24 x 24 x 20 box and a study section;
+// `set` adds overrides (run.steps, study keys). Runs it whole with the outputs into `dir`.
+void run_study_scene(const std::string& dir, const std::vector<std::string>& set) {
   Registry reg;
   register_builtin_modules(reg);
-  const std::string dir =
-      (std::filesystem::temp_directory_path() / "capsim_test_bond_state").string();
   std::filesystem::remove_all(dir);
+  std::vector<std::string> overrides = {"output.dir=" + dir};
+  overrides.insert(overrides.end(), set.begin(), set.end());
   const Scene scene = load_scene_string(R"(
 run: {steps: 60, seed: 3}
 output: {timeseries_interval: 20}
@@ -76,15 +78,22 @@ coupling: {model: bounce_back}
 adhesion:
   - {name: glue, model: bell, between: [capsule, substrate], kappa: 1.0e-4, k_on: 2.0e-2,
      k_off: 5.0e-3}
-study: {capsule: capsule, substrate: substrate, adhesion: glue, shear_rate: 1.0,
-        profile_step: 40}
+study: {capsule: capsule, substrate: substrate, adhesion: glue, shear_rate: 1.0}
 )",
-                                        reg, {"output.dir=" + dir});
+                                        reg, overrides);
   auto sys = build_system(scene, reg, Log{});
   Scheduler s(*sys, scene.run);
   io::OutputWriter out(scene, scene.output.dir);
   out.enable_study(reg);
   s.run(scene.run.steps, &out);
+}
+} // namespace
+
+TEST_CASE("a study writes profiles.csv and the Bell bonds' state at study.profile_step",
+          "[outputs][study]") {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "capsim_test_bond_state").string();
+  run_study_scene(dir, {"study.profile_step=40"});
   CHECK(std::filesystem::exists(dir + "/profiles.csv"));
   // The bond count at step 40, from timeseries.csv.
   const auto ts = io::read_csv_columns(dir + "/timeseries.csv", {"step", "glue.bonds"});
@@ -117,33 +126,10 @@ study: {capsule: capsule, substrate: substrate, adhesion: glue, shear_rate: 1.0,
 
 TEST_CASE("a study's mean velocity ends at the run's last step, not at the last row",
           "[outputs][study]") {
-  Registry reg;
-  register_builtin_modules(reg);
   const std::string dir =
       (std::filesystem::temp_directory_path() / "capsim_test_mean_velocity").string();
-  std::filesystem::remove_all(dir);
   // 70 steps, rows every 20: the last row is at step 60, a quarter of the run at 17.5.
-  const Scene scene = load_scene_string(R"(
-run: {steps: 70, seed: 3}
-output: {timeseries_interval: 20}
-fluid: {model: lbm_d3q19, nx: 24, ny: 24, nz: 20, tau: 1.0, top_wall_start_step: 0}
-bodies:
-  - {name: capsule, model: lsm_shell, center: [12, 12, 11.0], radius: 6.0, subdivisions: 2,
-     k: 0.05, mass: 3.0}
-  - {name: substrate, model: lsm_substrate, nx: 26, ny: 26, nz: 4, origin: [-0.5, -0.5, -0.5],
-     k: 0.01}
-coupling: {model: bounce_back}
-adhesion:
-  - {name: glue, model: bell, between: [capsule, substrate], kappa: 1.0e-4, k_on: 2.0e-2,
-     k_off: 5.0e-3}
-study: {capsule: capsule, substrate: substrate, adhesion: glue, shear_rate: 500}
-)",
-                                        reg, {"output.dir=" + dir});
-  auto sys = build_system(scene, reg, Log{});
-  Scheduler s(*sys, scene.run);
-  io::OutputWriter out(scene, scene.output.dir);
-  out.enable_study(reg);
-  s.run(scene.run.steps, &out);
+  run_study_scene(dir, {"run.steps=70", "fluid.top_wall_start_step=0", "study.shear_rate=500"});
   const auto ts = io::read_csv_columns(dir + "/timeseries.csv", {"step", "capsule.com_x"});
   REQUIRE(ts[0] == std::vector<double>{0, 20, 40, 60});
   std::ifstream js(dir + "/summary.json");
