@@ -22,7 +22,8 @@
 
 namespace capsim::io {
 
-// 2: the bounce_back coupling saves its breathing check (GrowthWatch) per compartment.
+// 2: the bounce_back coupling saves its breathing check (GrowthWatch) per compartment;
+// 3: and the enclosed fluid's part of its mass ledger (mass_regions).
 inline constexpr std::uint32_t checkpoint_format_version = 3;
 inline constexpr char checkpoint_magic[8] = {'C', 'A', 'P', 'S', 'I', 'M', 'C', 'K'};
 
