@@ -10,6 +10,8 @@
 //   capsim bench NAME [ARGS...]              run a module's benchmark (`capsim bench` lists)
 //   capsim sweep SWEEP.yaml [--workers N] [--only ID | --aggregate | --slurm] [--plot]
 //                                            parameter sweep as parallel runs (docs/sweep.md)
+//   capsim calibrate shell SCENE.yaml [--body NAME] [--json] [--set ...]
+//                                            measured moduli of a shell (static loads, no fluid)
 //   capsim version, capsim --version; every verb takes --help
 //
 // Exit codes: 0 success, 2 bad input (usage, scene, unusable checkpoint), 3 numerical
@@ -19,6 +21,7 @@
 // The program is short on purpose: a driver only (1) fills a Registry with the modules it
 // knows, (2) loads a Scene, (3) builds the System the scene names, (4) hands it to the
 // Scheduler with the observers it wants (output files, a progress line), and (5) reports.
+#include "calibrate_command.hpp"
 #include "scene_report.hpp"
 #include "sweep_command.hpp"
 
@@ -46,8 +49,9 @@ struct Args {
   std::vector<std::string> sets, rest;
   long long steps = -1, threads = -1;
   bool quiet = false, overwrite = false, markdown = false;
-  std::string self;   ///< this executable (plot helpers are looked for beside it)
-  SweepOptions sweep; ///< the options of `capsim sweep`
+  std::string self;           ///< this executable (plot helpers are looked for beside it)
+  SweepOptions sweep;         ///< the options of `capsim sweep`
+  CalibrateOptions calibrate; ///< the arguments of `capsim calibrate`
 };
 
 [[noreturn]] void usage_error(const std::string& msg) {
@@ -128,6 +132,7 @@ struct Cli {
         ->check(CLI::Range(1LL, 100000LL))
         ->type_name("N");
     sweep->add_flag("--plot", a.sweep.plot, "draw the sweep's plots (capsim-plot-sweep)");
+    add_calibrate_command(app, a.calibrate);
     app.add_subcommand("version", "print the version");
   }
   /// Parses argv into `a`; returns -1 to go on, else the exit code (help, version, error).
@@ -611,6 +616,7 @@ int main(int argc, char** argv) {
       o.self = a.self;
       return run_sweep_command(registry, o);
     }
+    if (a.command == "calibrate") return run_calibrate_command(registry, a.calibrate);
     if (a.command == "version") {
       std::cout << "capsim " << capsim::version() << "\n";
       return kExitOk;
