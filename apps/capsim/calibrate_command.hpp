@@ -16,7 +16,7 @@ struct CalibrateOptions {
   std::string body;              ///< --body NAME (empty: the scene's only lsm_shell)
   std::vector<std::string> sets; ///< --set key.path=value
   double amplitude = 1.0e-4;     ///< --amplitude: strain scale of the first load
-  double tolerance = 1.0e-8;     ///< --tolerance: residual force / largest load force
+  double tolerance = 1.0e-10;    ///< --tolerance: residual force / largest load force
   bool json = false;             ///< --json: one JSON object on stdout
 };
 

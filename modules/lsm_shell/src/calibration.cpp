@@ -53,6 +53,13 @@ public:
       X_[Eigen::Index(3 * i + 1)] = nd.y[i];
       X_[Eigen::Index(3 * i + 2)] = nd.z[i];
     }
+    D_.resize(net_.spring_count());
+    c_.resize(net_.spring_count());
+    for (std::size_t s = 0; s < net_.spring_count(); ++s) {
+      D_[s] = X_.segment<3>(Eigen::Index(3 * std::size_t(net_.spring_a(s)))) -
+              X_.segment<3>(Eigen::Index(3 * std::size_t(net_.spring_b(s))));
+      c_[s] = D_[s].squaredNorm() - net_.rest(s) * net_.rest(s);
+    }
     choose_pins();
   }
 
@@ -70,23 +77,12 @@ public:
       fmax = std::max(fmax, f.segment<3>(Eigen::Index(3 * i)).norm());
       fsum += f.segment<3>(Eigen::Index(3 * i)).norm();
     }
-    Eigen::VectorXd x = X_;
-    std::vector<double> px(n_), py(n_), pz(n_), fx(n_), fy(n_), fz(n_);
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(N);
     Result out;
     double previous = 0;
     for (int it = 0;; ++it) {
-      for (std::size_t i = 0; i < n_; ++i) {
-        px[i] = x[Eigen::Index(3 * i)];
-        py[i] = x[Eigen::Index(3 * i + 1)];
-        pz[i] = x[Eigen::Index(3 * i + 2)];
-      }
-      net_.forces(px.data(), py.data(), pz.data(), fx.data(), fy.data(), fz.data(), 1);
-      Eigen::VectorXd r(N);
-      for (std::size_t i = 0; i < n_; ++i) {
-        r[Eigen::Index(3 * i)] = f[Eigen::Index(3 * i)] + fx[i];
-        r[Eigen::Index(3 * i + 1)] = f[Eigen::Index(3 * i + 1)] + fy[i];
-        r[Eigen::Index(3 * i + 2)] = f[Eigen::Index(3 * i + 2)] + fz[i];
-      }
+      Eigen::VectorXd r = f;
+      add_spring_forces(u, r);
       double reaction = 0;
       for (const Eigen::Index d : pins_) {
         reaction = std::max(reaction, std::abs(r[d]));
@@ -112,12 +108,11 @@ public:
       // Modified Newton: the Hessian of the rest state (or of the last refactorisation) as
       // long as it contracts the residual tenfold per iteration (it does by about the strain,
       // 1e-4); else the exact Hessian at x.
-      if (!factorized_ || (it > 0 && out.residual > 0.1 * previous)) factorize(x, degree);
+      if (!factorized_ || (it > 0 && out.residual > 0.1 * previous)) factorize(u, degree);
       previous = out.residual;
-      const Eigen::VectorXd dx = ldlt_.solve(r);
-      x += dx;
+      u += ldlt_.solve(r);
     }
-    out.u = x - X_;
+    out.u = u;
     return out;
   }
 
@@ -156,9 +151,26 @@ private:
       pinned_[std::size_t(d)] = 1;
   }
 
-  /// The exact Hessian of the spring energy at x, k [n n^T + (1 - l0/r)(1 - n n^T)] per spring,
+  /// Adds the spring forces at the displacement u to f. In displacement form, to keep the
+  /// round-off of the small stretches small: r - l0 = (2 D.du + du.du + (D.D - l0^2))/(r + l0)
+  /// with D the rest-state vector of the spring and du the difference of its ends' u.
+  void add_spring_forces(const Eigen::VectorXd& u, Eigen::VectorXd& f) const {
+    for (std::size_t s = 0; s < net_.spring_count(); ++s) {
+      const auto ia = Eigen::Index(3 * std::size_t(net_.spring_a(s)));
+      const auto ib = Eigen::Index(3 * std::size_t(net_.spring_b(s)));
+      const Eigen::Vector3d du = u.segment<3>(ia) - u.segment<3>(ib);
+      const Eigen::Vector3d d = D_[s] + du;
+      const double r = d.norm(), l0 = net_.rest(s);
+      const double stretch = (2 * D_[s].dot(du) + du.dot(du) + c_[s]) / (r + l0);
+      const Eigen::Vector3d fs = (-net_.stiffness(s) * stretch / r) * d;
+      f.segment<3>(ia) += fs;
+      f.segment<3>(ib) -= fs;
+    }
+  }
+
+  /// The exact Hessian of the spring energy at u, k [n n^T + (1 - l0/r)(1 - n n^T)] per spring,
   /// with the pinned rows and columns replaced by the identity.
-  void factorize(const Eigen::VectorXd& x, int degree) {
+  void factorize(const Eigen::VectorXd& u, int degree) {
     const Eigen::Index N = X_.size();
     std::vector<Eigen::Triplet<double>> t;
     t.reserve(net_.spring_count() * 36 + pins_.size());
@@ -168,7 +180,7 @@ private:
     for (std::size_t s = 0; s < net_.spring_count(); ++s) {
       const auto ia = Eigen::Index(3 * std::size_t(net_.spring_a(s)));
       const auto ib = Eigen::Index(3 * std::size_t(net_.spring_b(s)));
-      const Eigen::Vector3d d = x.segment<3>(ia) - x.segment<3>(ib);
+      const Eigen::Vector3d d = D_[s] + u.segment<3>(ia) - u.segment<3>(ib);
       const double r = d.norm();
       const Eigen::Vector3d e = d / r;
       const double kk = net_.stiffness(s), g = 1.0 - net_.rest(s) / r;
@@ -201,6 +213,8 @@ private:
   const SpringNetwork& net_;
   std::size_t n_;
   Eigen::VectorXd X_;
+  std::vector<Eigen::Vector3d> D_; ///< rest-state spring vectors X_a - X_b
+  std::vector<double> c_;          ///< D.D - l0^2 (round-off of the stored rest length)
   std::vector<Eigen::Index> pins_;
   std::vector<char> pinned_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt_;

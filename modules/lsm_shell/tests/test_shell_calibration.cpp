@@ -116,6 +116,16 @@ TEST_CASE("calibration: the moduli are linear in the spring constant", "[lsm_she
   CHECK(b.k_b / a.k_b == Approx(2.5).epsilon(1e-6));
   CHECK(b.nu_s == Approx(a.nu_s).epsilon(1e-6));
   CHECK(b.E / a.E == Approx(2.5).epsilon(1e-6));
+  // A hundred times smaller loads (strain 1e-6) still relax to the default tolerance (the
+  // stretches are evaluated from displacements, not from differences of positions) and give
+  // the same linear moduli.
+  body::CalibrationSettings tiny;
+  tiny.amplitude = 1.0e-6;
+  const ShellModuli c = calibrate_shell(shell(3, 2, 8.0, 1.0e-4), tiny);
+  require_converged_and_linear(c);
+  CHECK(c.K_s == Approx(a.K_s).epsilon(1e-6));
+  CHECK(c.G_s == Approx(a.G_s).epsilon(1e-6));
+  CHECK(c.k_b == Approx(a.k_b).epsilon(1e-6));
 }
 
 TEST_CASE("calibration: the paper's shell, converged, linear, and stiffer than its layers",

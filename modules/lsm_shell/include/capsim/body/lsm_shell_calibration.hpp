@@ -55,7 +55,7 @@ struct CalibrationSettings {
   /// load is twice as large (the linearity check).
   double amplitude = 1.0e-4;
   /// Relaxation stops when max_i |F_i| (residual nodal force) <= force_tolerance * max_i |f_i|.
-  double force_tolerance = 1.0e-8;
+  double force_tolerance = 1.0e-10;
   int max_newton = 12; ///< Newton iterations per load before the relaxation is a failure
 };
 
