@@ -24,3 +24,8 @@ add_test(NAME capsim_calibrate:paper_shell_json
 set_tests_properties(capsim_calibrate:paper_shell_json PROPERTIES
   PASS_REGULAR_EXPRESSION "\"G_s\": [0-9.e-]+,.*\"modes\": \\[.*\"l\": 4"
   LABELS "unit;validation" TIMEOUT 120)
+capsim_add_test(test_shell_calibration_long
+  SOURCES test_shell_calibration_long.cpp
+  LIBS capsim::lsm_shell
+  LABELS long validation
+  TIMEOUT 1800)
