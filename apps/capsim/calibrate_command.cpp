@@ -28,9 +28,9 @@ void print_json(const std::string& body, const capsim::body::ShellModuli& m, std
                      num(m.settings.amplitude), num(m.settings.force_tolerance));
   out << fmt::format(
       "  \"K_s\": {},\n  \"G_s\": {},\n  \"nu_s\": {},\n  \"E_s_h\": {},\n  \"E\": {},\n"
-      "  \"k_b\": {},\n  \"k_b_thin\": {},\n",
+      "  \"k_b\": {},\n  \"k_b_thin\": {},\n  \"G_torsion\": {},\n",
       num(m.K_s), num(m.G_s), num(m.nu_s), num(m.E_s_h), thick ? num(m.E) : "null", num(m.k_b),
-      thick ? num(m.k_b_thin) : "null");
+      thick ? num(m.k_b_thin) : "null", num(m.G_torsion));
   out << fmt::format("  \"K_layer\": {},\n  \"G_layer\": {},\n  \"E_cap\": {},\n  \"K_cap\": {},\n"
                      "  \"G_cap\": {},\n  \"k_b_cap\": {},\n  \"l2_over_layer_membrane\": {},\n",
                      num(m.K_layer), num(m.G_layer), num(m.E_cap), num(m.K_cap), num(m.G_cap),
@@ -38,14 +38,15 @@ void print_json(const std::string& body, const capsim::body::ShellModuli& m, std
   out << "  \"modes\": [\n";
   for (std::size_t i = 0; i < m.modes.size(); ++i) {
     const auto& q = m.modes[i];
-    out << fmt::format("    {{\"l\": {}, \"load\": [{}, {}], \"response\": [{}, {}], "
-                       "\"stiffness\": [{}, {}], \"linear\": {}, \"nonlinearity\": {}, "
-                       "\"residual\": {}, \"reaction\": {}, \"newton_iterations\": {}, "
-                       "\"model\": {}}}{}\n",
-                       q.degree, num(q.load[0]), num(q.load[1]), num(q.response[0]),
-                       num(q.response[1]), num(q.stiffness[0]), num(q.stiffness[1]), num(q.linear),
-                       num(q.nonlinearity), num(q.residual), num(q.reaction), q.newton_iterations,
-                       num(q.model), i + 1 < m.modes.size() ? "," : "");
+    out << fmt::format(
+        "    {{\"l\": {}, \"torsion\": {}, \"load\": [{}, {}], \"response\": [{}, {}], "
+        "\"stiffness\": [{}, {}], \"linear\": {}, \"nonlinearity\": {}, "
+        "\"residual\": {}, \"reaction\": {}, \"newton_iterations\": {}, "
+        "\"model\": {}}}{}\n",
+        q.degree, q.torsion ? "true" : "false", num(q.load[0]), num(q.load[1]), num(q.response[0]),
+        num(q.response[1]), num(q.stiffness[0]), num(q.stiffness[1]), num(q.linear),
+        num(q.nonlinearity), num(q.residual), num(q.reaction), q.newton_iterations, num(q.model),
+        i + 1 < m.modes.size() ? "," : "");
   }
   out << fmt::format("  ],\n  \"seconds\": {}\n}}\n", num(m.seconds));
 }
@@ -64,11 +65,12 @@ void print_text(const std::string& body, const capsim::body::ShellModuli& m, std
   for (const auto& q : m.modes)
     out << fmt::format("{:>3} {:>12.6g} {:>12.6g} {:>12.6g} {:>10.2e} {:>9.1e} {:>9.1e} {:>5} "
                        "{:>12.6g}{}\n",
-                       q.degree, q.stiffness[0], q.stiffness[1], q.linear, q.nonlinearity,
-                       q.residual, q.reaction, q.newton_iterations, q.model,
-                       q.degree == 3 ? "  (check)" : "");
-  out << "(S_l = P/q [m/dt^2]: the stiffness of the normal load P Y_l0; model: the fitted thin "
-         "shell; l = 0, 2, 4 fitted, l = 3 predicted)\n\n";
+                       fmt::format("{}{}", q.degree, q.torsion ? "t" : ""), q.stiffness[0],
+                       q.stiffness[1], q.linear, q.nonlinearity, q.residual, q.reaction,
+                       q.newton_iterations, q.model, q.degree == 3 || q.torsion ? "  (check)" : "");
+  out << "(S_l = P/q [m/dt^2]: the stiffness of the normal load P Y_l0, 2t: of the l = 2 "
+         "torsion; model: the fitted thin shell; l = 0, 2, 4 fitted, l = 3 predicted, 2t = 4 "
+         "G_s)\n\n";
   const double L = m.layers;
   out << fmt::format("{:<8} {:>12}   {}\n", "modulus", "measured", "compare");
   out << fmt::format("{:<8} {:>12.5g}   one layer sqrt(3)k/2 = {:.5g} (x {} layers = {:.5g}); "
@@ -77,6 +79,8 @@ void print_text(const std::string& body, const capsim::body::ShellModuli& m, std
   out << fmt::format("{:<8} {:>12.5g}   one layer sqrt(3)k/4 = {:.5g} (x {} layers = {:.5g}); "
                      "cubic E_cap h/(2(1+1/4)) = {:.5g}   [m/dt^2]\n",
                      "G_s", m.G_s, m.G_layer, m.layers, L * m.G_layer, m.G_cap);
+  out << fmt::format("{:<8} {:>12.5g}   G_s of the torsion alone (S_2t/4), the check of the fit\n",
+                     "G_tors", m.G_torsion);
   out << fmt::format("{:<8} {:>12.5g}   one layer 1/3; cubic 1/4\n", "nu_s", m.nu_s);
   out << fmt::format("{:<8} {:>12.5g}   one layer 2k/sqrt(3) = {:.5g}; cubic E_cap h = {:.5g}   "
                      "[m/dt^2]\n",

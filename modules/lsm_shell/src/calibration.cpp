@@ -309,21 +309,32 @@ ShellModuli calibrate_shell(const ShellParams& p, const CalibrationSettings& s) 
   const double Kg = double(L) * m.K_layer, Gg = double(L) * m.G_layer;
 
   Relaxation relax(shell);
-  for (const int l : {0, 2, 3, 4}) {
+  // Normal loads l = 0, 2, 3, 4, and the l = 2 torsion (index 4): the tangential load
+  // r x grad Y_20 / sqrt(lambda), which twists the two hemispheres against each other.
+  for (int mode = 0; mode < 5; ++mode) {
+    const bool torsion = mode == 4;
+    const int l = torsion ? 2 : (mode == 0 ? 0 : mode + 1);
+    const double lam = double(l) * double(l + 1);
     Eigen::VectorXd g = Eigen::VectorXd::Zero(Eigen::Index(3 * N));
     Eigen::Vector3d net = Eigen::Vector3d::Zero();
     for (std::size_t lay = 0; lay < L; ++lay)
       for (std::size_t i = 0; i < per; ++i) {
-        const Eigen::Vector3d fi = w[i] * zonal(l, e[i].z()) / double(L) * e[i];
+        // e x grad Y_20 = -Y_20'(cos theta) (z x e), Y_20' = 3 sqrt(5/(4 pi)) cos theta.
+        const Eigen::Vector3d dir =
+            torsion ? Eigen::Vector3d(-3 * std::sqrt(5 / (4 * kPi)) * e[i].z() / std::sqrt(lam) *
+                                      Eigen::Vector3d::UnitZ().cross(e[i]))
+                    : Eigen::Vector3d(zonal(l, e[i].z()) * e[i]);
+        const Eigen::Vector3d fi = w[i] / double(L) * dir;
         g.segment<3>(Eigen::Index(3 * (lay * per + i))) = fi;
         net += fi;
       }
     for (std::size_t lay = 0; lay < L; ++lay)
       for (std::size_t i = 0; i < per; ++i)
         g.segment<3>(Eigen::Index(3 * (lay * per + i))) -= w[i] / (4 * kPi * double(L)) * net;
-    const double guess = model_stiffness(l, Kg, Gg, 0.0, m.mid_radius);
+    const double guess = torsion ? 4 * Gg : model_stiffness(l, Kg, Gg, 0.0, m.mid_radius);
     ModeMeasurement mm;
     mm.degree = l;
+    mm.torsion = torsion;
     for (int a = 0; a < 2; ++a) {
       const double P = double(a + 1) * s.amplitude * m.mid_radius * guess;
       const Relaxation::Result r = relax.solve(P * g, s, l);
@@ -343,7 +354,7 @@ ShellModuli calibrate_shell(const ShellParams& p, const CalibrationSettings& s) 
 
   const auto S = [&m](int l) {
     for (const auto& mm : m.modes)
-      if (mm.degree == l) return mm.linear;
+      if (mm.degree == l && !mm.torsion) return mm.linear;
     return 0.0;
   };
   const std::array<double, 3> fit = fit_moduli(S(0), S(2), S(4), m.mid_radius);
@@ -353,7 +364,9 @@ ShellModuli calibrate_shell(const ShellParams& p, const CalibrationSettings& s) 
   m.nu_s = (m.K_s - m.G_s) / (m.K_s + m.G_s);
   m.E_s_h = 2 * m.G_s * (1 + m.nu_s);
   for (auto& mm : m.modes)
-    mm.model = model_stiffness(mm.degree, m.K_s, m.G_s, m.k_b, m.mid_radius);
+    mm.model =
+        mm.torsion ? 4 * m.G_s : model_stiffness(mm.degree, m.K_s, m.G_s, m.k_b, m.mid_radius);
+  m.G_torsion = m.modes.back().linear / 4;
   const double h = m.thickness;
   if (h > 0) {
     m.E = m.E_s_h / h;

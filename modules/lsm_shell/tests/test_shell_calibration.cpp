@@ -37,7 +37,7 @@ ShellParams shell(int layers, int subdivisions, double radius, double k) {
 
 const body::ModeMeasurement& mode(const ShellModuli& m, int l) {
   for (const auto& q : m.modes)
-    if (q.degree == l) return q;
+    if (q.degree == l && !q.torsion) return q;
   FAIL("no mode " << l);
   return m.modes.front();
 }
@@ -105,6 +105,10 @@ TEST_CASE("calibration: one triangular layer gives the network's K_s, G_s, nu_s"
   CHECK(std::abs(err_G[4] - err_G[3]) < 0.005);
   const ShellModuli m = calibrate_shell(shell(1, 3, 12.5, k));
   CHECK(m.nu_s == Approx(1.0 / 3).margin(0.01));
+  // The torsion, resisted by shear alone, gives the fitted G_s to 1 % (0.2 % at level 4).
+  CHECK(m.modes.back().torsion);
+  CHECK(m.G_torsion == Approx(m.G_s).epsilon(0.01));
+  CHECK(m.G_torsion == Approx(G).epsilon(0.03));
   CHECK(m.E_s_h == Approx(2 * k / std::sqrt(3.0)).epsilon(0.03));
 }
 
@@ -133,9 +137,9 @@ TEST_CASE("calibration: the paper's shell, converged, linear, and stiffer than i
   const ShellModuli m = calibrate_shell(shell(3, 3, 12.5, 0.8e-4));
   std::printf("paper shell (k = 0.8e-4): K_s = %.5g, G_s = %.5g, nu_s = %.4f, E_s h = %.5g, "
               "E = %.5g, k_b = %.5g (thin shell %.5g), l = 2 response / layers' membrane = %.3f, "
-              "l = 3 model/measured = %.4f, %.2f s\n",
+              "l = 3 model/measured = %.4f, G_torsion/G_s = %.4f, %.2f s\n",
               m.K_s, m.G_s, m.nu_s, m.E_s_h, m.E, m.k_b, m.k_b_thin, m.l2_over_layer_membrane,
-              mode(m, 3).model / mode(m, 3).linear, m.seconds);
+              mode(m, 3).model / mode(m, 3).linear, m.G_torsion / m.G_s, m.seconds);
   require_converged_and_linear(m);
   CHECK(m.thickness == Approx(3.0));
   CHECK(m.mid_radius == Approx(11.0));
@@ -150,6 +154,8 @@ TEST_CASE("calibration: the paper's shell, converged, linear, and stiffer than i
   // The thin-shell model of three fitted modes predicts the fourth to a few per cent, and the
   // bending stiffness is that of a thin plate of the measured E, nu_s to within 30 %.
   CHECK(mode(m, 3).model == Approx(mode(m, 3).linear).epsilon(0.05));
+  // The torsion alone (shear only) confirms the fitted G_s, 1.7 times the three layers'.
+  CHECK(m.G_torsion == Approx(m.G_s).epsilon(0.02));
   CHECK(m.k_b == Approx(m.k_b_thin).epsilon(0.3));
 }
 

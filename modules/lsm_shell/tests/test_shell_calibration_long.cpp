@@ -32,7 +32,8 @@ TEST_CASE("calibration study: one layer against the uniform network, levels 0..5
           "[lsm_shell][calibration][long]") {
   const double k = 1.0e-4, K = std::sqrt(3.0) * k / 2, G = std::sqrt(3.0) * k / 4;
   std::printf("| level | nodes | K_s/(sqrt(3)k/2) - 1 | G_s/(sqrt(3)k/4) - 1 | nu_s | "
-              "k_b/(G_s R^2) | max residual | wall [s] |\n|---|---|---|---|---|---|---|---|\n");
+              "k_b/(G_s R^2) | G_torsion/G_s - 1 | max residual | wall [s] |\n"
+              "|---|---|---|---|---|---|---|---|---|\n");
   double eK[6] = {}, eG[6] = {};
   for (int s = 0; s <= 5; ++s) {
     const ShellModuli m = calibrate_shell(shell(1, s, k));

@@ -26,7 +26,10 @@
 //              -(grad grad w + w g/R^2) of the normal displacement)
 //   S_l = M_l + B_l.
 // The linear S_0, S_2 and S_4 are solved for K_s, G_s and k_b (three equations, three unknowns);
-// S_3 is the check of the model (its prediction is reported beside the measurement).
+// S_3 is the check of the model (its prediction is reported beside the measurement). A second
+// check separates G_s from everything else: the l = 2 torsion, the tangential load
+// P w_i (e_i x grad Y_20)/sqrt(6) / L, is resisted by shear alone, S = G_s (lambda - 2) = 4 G_s
+// (the toroidal strain is trace-free and, for a thin shell, changes no curvature).
 //
 // References (to compare with): E_2D = 2k/sqrt(3), nu = 1/3 of one triangular layer
 // (K = sqrt(3) k/2, G = sqrt(3) k/4); the cubic-lattice E_cap = 5k/(2 l_cap) the module reports
@@ -62,6 +65,7 @@ struct CalibrationSettings {
 /// The response to one mode's load at the two amplitudes.
 struct ModeMeasurement {
   int degree = 0;                    ///< l of the load Y_l0
+  bool torsion = false;              ///< the tangential (toroidal) load of degree l
   std::array<double, 2> load{};      ///< P [force]
   std::array<double, 2> response{};  ///< q = g . u [dx]
   std::array<double, 2> stiffness{}; ///< S_l = P/q [m/dt^2]
@@ -72,7 +76,8 @@ struct ModeMeasurement {
   /// dead load in the deformed state (second order in the amplitude) that they carry.
   double reaction = 0;
   int newton_iterations = 0; ///< the larger of the two relaxations
-  double model = 0;          ///< S_l of the fitted moduli (the three fitted modes reproduce it)
+  double model =
+      0; ///< S_l of the fitted moduli (the three fitted modes reproduce it; torsion: 4 G_s)
 };
 
 struct ShellModuli {
@@ -94,6 +99,9 @@ struct ShellModuli {
   double E = 0;        ///< 3-D Young's modulus E_s_h / h [m/(dx dt^2)]; 0 for one layer
   double k_b = 0;      ///< bending stiffness
   double k_b_thin = 0; ///< E h^3/(12 (1 - nu_s^2)) with the measured E, nu_s; 0 for one layer
+  /// G_s from the l = 2 torsion alone (S = 4 G_s: no area change, no normal displacement, so
+  /// neither K_s nor bending enters): the check of the fitted G_s.
+  double G_torsion = 0;
 
   // References.
   double K_layer = 0, G_layer = 0; ///< one triangular layer: sqrt(3) k/2, sqrt(3) k/4
@@ -104,7 +112,7 @@ struct ShellModuli {
   /// how much stiffer the shell's small-deformation (l = 2) response is than that membrane.
   double l2_over_layer_membrane = 0;
 
-  std::vector<ModeMeasurement> modes; ///< l = 0, 2, 3, 4
+  std::vector<ModeMeasurement> modes; ///< normal l = 0, 2, 3, 4, then the l = 2 torsion
   CalibrationSettings settings;
   double seconds = 0; ///< wall time of the measurement
 };
