@@ -42,9 +42,11 @@ TEST_CASE("calibration study: one layer against the uniform network, levels 0..5
       res = std::max(res, q.residual);
     eK[s] = m.K_s / K - 1;
     eG[s] = m.G_s / G - 1;
-    std::printf("| %d | %zu | %+.4f | %+.4f | %.4f | %+.1e | %.1e | %.2f |\n", s, m.nodes_per_layer,
-                eK[s], eG[s], m.nu_s, m.k_b / (m.G_s * m.radius * m.radius), res, m.seconds);
+    std::printf("| %d | %zu | %+.4f | %+.4f | %.4f | %+.1e | %+.4f | %.1e | %.2f |\n", s,
+                m.nodes_per_layer, eK[s], eG[s], m.nu_s, m.k_b / (m.G_s * m.radius * m.radius),
+                m.G_torsion / m.G_s - 1, res, m.seconds);
     CHECK(res <= m.settings.force_tolerance);
+    if (s >= 3) CHECK(m.G_torsion == Approx(m.G_s).epsilon(0.01));
   }
   for (int s = 3; s <= 5; ++s) {
     CHECK(std::abs(eK[s]) < 0.04);
