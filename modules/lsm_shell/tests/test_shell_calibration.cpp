@@ -3,6 +3,8 @@
 // has E_2D = 2k/sqrt(3), nu = 1/3, so K_s = E_2D/(2(1 - nu)) = sqrt(3) k/2 and
 // G_s = E_2D/(2(1 + nu)) = sqrt(3) k/4. The icosahedron (12 equivalent nodes, 30 equal edges)
 // breathes by uniform scaling: its l = 0 stiffness is exactly 30 k l^2/(4 pi R^2).
+#include "shell_test_util.hpp"
+
 #include <capsim/body/lsm_shell.hpp>
 #include <capsim/body/lsm_shell_calibration.hpp>
 #include <capsim/core/error.hpp>
@@ -157,6 +159,36 @@ TEST_CASE("calibration: the paper's shell, converged, linear, and stiffer than i
   // The torsion alone (shear only) confirms the fitted G_s, 1.7 times the three layers'.
   CHECK(m.G_torsion == Approx(m.G_s).epsilon(0.02));
   CHECK(m.k_b == Approx(m.k_b_thin).epsilon(0.3));
+}
+
+TEST_CASE("calibration: the static l = 0 stiffness predicts the breathing eigenfrequency",
+          "[lsm_shell][calibration][validation]") {
+  // The breathing mode's frequency from the measured S_0 and the shell's mass, omega^2 =
+  // 4 pi S_0 / m_total (U = S_0 q^2/2 with q = sqrt(4 pi) times the mean radial displacement),
+  // against the mode of the network's stiffness matrix with the largest overlap with a uniform
+  // radial field (docs/validation/solids.md sec. 5).
+  const ShellParams p = shell(3, 3, 12.5, 1.0e-4);
+  const ShellModuli m = calibrate_shell(p);
+  const body::LsmShell s("capsule", p);
+  const NodeSet& eq = s.nodes();
+  const std::size_t N = eq.size();
+  const Eigen::SparseMatrix<double> K = test::stiffness(s.network(), eq);
+  Eigen::VectorXd ur(Eigen::Index(3 * N));
+  for (std::size_t i = 0; i < N; ++i)
+    ur.segment<3>(Eigen::Index(3 * i)) = Eigen::Vector3d(eq.x[i], eq.y[i], eq.z[i]).normalized();
+  const test::RitzPairs rp = test::lanczos(K, ur, 160);
+  double overlap = 0, lambda = 0;
+  for (Eigen::Index c = 0; c < rp.values.size(); ++c)
+    if (const double o = std::abs(rp.vectors.col(c).dot(ur.normalized())); o > overlap) {
+      overlap = o;
+      lambda = rp.values[c];
+    }
+  const double omega_eigen = std::sqrt(lambda / s.node_mass());
+  const double omega_static = std::sqrt(4 * kPi * mode(m, 0).linear / (double(N) * s.node_mass()));
+  std::printf("breathing: omega from S_0 = %.6g, eigenmode = %.6g (overlap %.4f), ratio %.4f\n",
+              omega_static, omega_eigen, overlap, omega_static / omega_eigen);
+  CHECK(overlap > 0.9);
+  CHECK(omega_static == Approx(omega_eigen).epsilon(0.01));
 }
 
 TEST_CASE("calibration: a scene without a shell, or a wrong --body, is named in the error",
