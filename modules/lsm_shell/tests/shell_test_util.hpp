@@ -76,6 +76,31 @@ inline RitzPairs lanczos(const Eigen::SparseMatrix<double>& K, Eigen::VectorXd s
   return {es.eigenvalues(), Q.leftCols(k) * es.eigenvectors()};
 }
 
+/// The breathing mode of a shell at rest: the Ritz pair (Lanczos from the uniform radial field,
+/// 160 steps) with the largest overlap with that field.
+struct BreathingMode {
+  double lambda = 0;  ///< eigenvalue of K [m/dt^2]
+  double overlap = 0; ///< |<mode, uniform radial>|
+  Eigen::VectorXd vector;
+};
+inline BreathingMode breathing_mode(const body::LsmShell& s) {
+  const NodeSet& eq = s.nodes();
+  const std::size_t N = eq.size();
+  const Eigen::SparseMatrix<double> K = stiffness(s.network(), eq);
+  Eigen::VectorXd ur(Eigen::Index(3 * N));
+  for (std::size_t i = 0; i < N; ++i)
+    ur.segment<3>(Eigen::Index(3 * i)) = Eigen::Vector3d(eq.x[i], eq.y[i], eq.z[i]).normalized();
+  const RitzPairs rp = lanczos(K, ur, 160);
+  BreathingMode b;
+  for (Eigen::Index c = 0; c < rp.values.size(); ++c)
+    if (const double o = std::abs(rp.vectors.col(c).dot(ur.normalized())); o > b.overlap) {
+      b.overlap = o;
+      b.lambda = rp.values[c];
+      b.vector = rp.vectors.col(c);
+    }
+  return b;
+}
+
 /// Mean period of a signal from its first and last upward zero crossings (linear interpolation).
 inline double period_from_crossings(const std::vector<double>& s, double dt) {
   std::vector<double> up;

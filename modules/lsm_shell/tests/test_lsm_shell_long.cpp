@@ -20,22 +20,9 @@ TEST_CASE("breathing mode at the paper's k_cap = 1e-4, RK4 and Verlet", "[lsm_sh
   body::LsmShell s("capsule", p);
   const NodeSet eq = s.nodes();
   const std::size_t N = eq.size();
-  const Eigen::SparseMatrix<double> K = test::stiffness(s.network(), eq);
-  Eigen::VectorXd ur(Eigen::Index(3 * N));
-  for (std::size_t i = 0; i < N; ++i)
-    ur.segment<3>(Eigen::Index(3 * i)) = Eigen::Vector3d(eq.x[i], eq.y[i], eq.z[i]).normalized();
-  const test::RitzPairs rp = test::lanczos(K, ur, 160);
-  Eigen::Index best = 0;
-  double overlap = 0;
-  for (Eigen::Index c = 0; c < rp.values.size(); ++c) {
-    const double o = std::abs(rp.vectors.col(c).dot(ur.normalized()));
-    if (o > overlap) {
-      overlap = o;
-      best = c;
-    }
-  }
-  const double omega_eigen = std::sqrt(rp.values[best]);
-  const Eigen::VectorXd mode = rp.vectors.col(best) / rp.vectors.col(best).cwiseAbs().maxCoeff();
+  const test::BreathingMode bm = test::breathing_mode(s);
+  const double omega_eigen = std::sqrt(bm.lambda);
+  const Eigen::VectorXd mode = bm.vector / bm.vector.cwiseAbs().maxCoeff();
   for (solid::Method m : {solid::Method::RK4, solid::Method::Verlet}) {
     body::LsmShell b("capsule", p);
     solid::Settings st = p.integrator;

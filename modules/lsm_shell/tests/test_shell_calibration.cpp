@@ -170,20 +170,10 @@ TEST_CASE("calibration: the static l = 0 stiffness predicts the breathing eigenf
   const ShellParams p = shell(3, 3, 12.5, 1.0e-4);
   const ShellModuli m = calibrate_shell(p);
   const body::LsmShell s("capsule", p);
-  const NodeSet& eq = s.nodes();
-  const std::size_t N = eq.size();
-  const Eigen::SparseMatrix<double> K = test::stiffness(s.network(), eq);
-  Eigen::VectorXd ur(Eigen::Index(3 * N));
-  for (std::size_t i = 0; i < N; ++i)
-    ur.segment<3>(Eigen::Index(3 * i)) = Eigen::Vector3d(eq.x[i], eq.y[i], eq.z[i]).normalized();
-  const test::RitzPairs rp = test::lanczos(K, ur, 160);
-  double overlap = 0, lambda = 0;
-  for (Eigen::Index c = 0; c < rp.values.size(); ++c)
-    if (const double o = std::abs(rp.vectors.col(c).dot(ur.normalized())); o > overlap) {
-      overlap = o;
-      lambda = rp.values[c];
-    }
-  const double omega_eigen = std::sqrt(lambda / s.node_mass());
+  const test::BreathingMode bm = test::breathing_mode(s);
+  const double overlap = bm.overlap;
+  const std::size_t N = s.nodes().size();
+  const double omega_eigen = std::sqrt(bm.lambda / s.node_mass());
   const double omega_static = std::sqrt(4 * kPi * mode(m, 0).linear / (double(N) * s.node_mass()));
   std::printf("breathing: omega from S_0 = %.6g, eigenmode = %.6g (overlap %.4f), ratio %.4f\n",
               omega_static, omega_eigen, overlap, omega_static / omega_eigen);
