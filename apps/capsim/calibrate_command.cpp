@@ -28,9 +28,9 @@ void print_json(const std::string& body, const capsim::body::ShellModuli& m, std
                      num(m.settings.amplitude), num(m.settings.force_tolerance));
   out << fmt::format(
       "  \"K_s\": {},\n  \"G_s\": {},\n  \"nu_s\": {},\n  \"E_s_h\": {},\n  \"E\": {},\n"
-      "  \"k_b\": {},\n  \"k_b_thin\": {},\n  \"G_torsion\": {},\n",
+      "  \"k_b\": {},\n  \"k_b_thin\": {},\n  \"G_torsion\": {},\n  \"model_misfit\": {},\n",
       num(m.K_s), num(m.G_s), num(m.nu_s), num(m.E_s_h), thick ? num(m.E) : "null", num(m.k_b),
-      thick ? num(m.k_b_thin) : "null", num(m.G_torsion));
+      thick ? num(m.k_b_thin) : "null", num(m.G_torsion), num(m.model_misfit));
   out << fmt::format("  \"K_layer\": {},\n  \"G_layer\": {},\n  \"E_cap\": {},\n  \"K_cap\": {},\n"
                      "  \"G_cap\": {},\n  \"k_b_cap\": {},\n  \"l2_over_layer_membrane\": {},\n",
                      num(m.K_layer), num(m.G_layer), num(m.E_cap), num(m.K_cap), num(m.G_cap),
@@ -95,7 +95,14 @@ void print_text(const std::string& body, const capsim::body::ShellModuli& m, std
                        m.k_b_thin, m.k_b_cap);
   else
     out << "one layer: no thickness, no bending stiffness expected   [m dx^2/dt^2]\n";
-  out << fmt::format("\nl = 2 (small-deformation) response / membrane of the layers' in-plane "
+  out << fmt::format("\nthin-shell model misfit (l = 3 and torsion predicted vs measured): "
+                     "{:.2g}\n",
+                     m.model_misfit);
+  if (m.model_misfit > 0.05)
+    out << "  WARNING: above 5 %: this shell is not described by thin-shell theory (too thick "
+           "for its radius, or too coarse); K_s, nu_s and k_b are only indicative, G_tors is "
+           "its shear modulus\n";
+  out << fmt::format("l = 2 (small-deformation) response / membrane of the layers' in-plane "
                      "moduli ({} x one layer): {:.3f}\n",
                      m.layers, m.l2_over_layer_membrane);
   out << fmt::format("capillary number of a shear rate gamma_dot: Ca = mu gamma_dot R / G_s, "

@@ -367,6 +367,9 @@ ShellModuli calibrate_shell(const ShellParams& p, const CalibrationSettings& s) 
     mm.model =
         mm.torsion ? 4 * m.G_s : model_stiffness(mm.degree, m.K_s, m.G_s, m.k_b, m.mid_radius);
   m.G_torsion = m.modes.back().linear / 4;
+  for (const auto& mm : m.modes)
+    if (mm.degree == 3 || mm.torsion)
+      m.model_misfit = std::max(m.model_misfit, std::abs(mm.model / mm.linear - 1));
   const double h = m.thickness;
   if (h > 0) {
     m.E = m.E_s_h / h;

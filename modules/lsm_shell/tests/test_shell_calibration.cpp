@@ -158,7 +158,18 @@ TEST_CASE("calibration: the paper's shell, converged, linear, and stiffer than i
   CHECK(mode(m, 3).model == Approx(mode(m, 3).linear).epsilon(0.05));
   // The torsion alone (shear only) confirms the fitted G_s, 1.7 times the three layers'.
   CHECK(m.G_torsion == Approx(m.G_s).epsilon(0.02));
+  CHECK(m.model_misfit < 0.04);
   CHECK(m.k_b == Approx(m.k_b_thin).epsilon(0.3));
+}
+
+TEST_CASE("calibration: a shell too thick for thin-shell theory is flagged",
+          "[lsm_shell][calibration]") {
+  // Six layers 1.5 apart at R = 12.5 (h/R = 0.6): the fitted model mispredicts l = 3 and the
+  // torsion by tens of per cent, and says so; the torsion still gives its shear stiffness.
+  const ShellModuli thick = calibrate_shell(shell(6, 2, 12.5, 1.0e-4));
+  std::printf("6 layers at R = 12.5: model misfit %.3f\n", thick.model_misfit);
+  CHECK(thick.model_misfit > 0.2);
+  CHECK(thick.G_torsion > 0);
 }
 
 TEST_CASE("calibration: the static l = 0 stiffness predicts the breathing eigenfrequency",

@@ -102,6 +102,10 @@ struct ShellModuli {
   /// G_s from the l = 2 torsion alone (S = 4 G_s: no area change, no normal displacement, so
   /// neither K_s nor bending enters): the check of the fitted G_s.
   double G_torsion = 0;
+  /// max(|S_3 model/measured - 1|, |G_torsion/G_s - 1|): how well the thin-shell model
+  /// describes the network. Above a few per cent (thick shells, h/R >~ 0.3, or levels below 2)
+  /// the fitted moduli are not those of a thin shell; G_torsion remains the shear modulus.
+  double model_misfit = 0;
 
   // References.
   double K_layer = 0, G_layer = 0; ///< one triangular layer: sqrt(3) k/2, sqrt(3) k/4
