@@ -2,6 +2,7 @@
 #include "calibrate_command.hpp"
 
 #include <capsim/body/lsm_shell_calibration.hpp>
+#include <capsim/core/error.hpp>
 #include <capsim/core/scene.hpp>
 
 #include <fmt/format.h>
@@ -132,8 +133,10 @@ void add_calibrate_command(CLI::App& app, CalibrateOptions& o) {
                 "residual nodal force of the relaxation, relative to the largest load force")
       ->check(CLI::Range(1e-14, 0.1));
   c->add_flag("--json", o.json, "print one JSON object instead of the table");
-  c->footer("Loads of the shapes Y_00, Y_20, Y_30, Y_40 on every layer; the thin-shell model "
-            "fitted to their stiffnesses gives K_s, G_s, k_b (docs/validation/shell_moduli.md).");
+  c->footer("Loads of the shapes Y_00, Y_20, Y_30, Y_40 and an l = 2 torsion on every layer; "
+            "the thin-shell model fitted to their stiffnesses gives K_s, G_s, k_b "
+            "(docs/validation/shell_moduli.md). Exit codes: 0 ok, 2 bad input, 3 the relaxation "
+            "or the fit failed.");
 }
 
 int run_calibrate_command(const capsim::Registry& registry, const CalibrateOptions& o) {
@@ -146,7 +149,14 @@ int run_calibrate_command(const capsim::Registry& registry, const CalibrateOptio
   capsim::body::CalibrationSettings s;
   s.amplitude = o.amplitude;
   s.force_tolerance = o.tolerance;
-  const capsim::body::ShellModuli m = capsim::body::calibrate_shell(p, s);
+  capsim::body::ShellModuli m;
+  try {
+    m = capsim::body::calibrate_shell(p, s);
+  } catch (const capsim::NumericalInstability& e) {
+    // A relaxation that stalls or a fit without positive moduli; nothing was written.
+    std::cerr << "capsim: the calibration failed numerically: " << e.what() << "\n";
+    return 3; // the driver's exit code for a numerical failure
+  }
   if (o.json)
     print_json(name, m, std::cout);
   else

@@ -23,6 +23,7 @@ struct CalibrateOptions {
 /// Adds the `calibrate` subcommand, its arguments stored in `o`.
 void add_calibrate_command(CLI::App& app, CalibrateOptions& o);
 
-/// Runs it; returns the exit code (0). Throws capsim errors (a scene without a shell names
-/// `bodies`, an unknown --body names `--body`).
+/// Runs it; returns the exit code (0, or 3 when the relaxation or the fit fails numerically,
+/// with the reason on stderr). Throws capsim errors for bad input (a scene without a shell
+/// names `bodies`, an unknown --body names `--body`).
 int run_calibrate_command(const capsim::Registry& registry, const CalibrateOptions& o);

@@ -103,7 +103,8 @@ public:
             0, "calibration", "lsm_shell", fmt::format("l = {}, Newton iteration {}", degree, it),
             out.residual,
             fmt::format("static relaxation did not reach the force tolerance {:g} (residual "
-                        "{:.3g} of the largest load); raise the tolerance or lower the amplitude",
+                        "{:.3g} of the largest load); raise the tolerance (round-off) or lower the "
+                        "amplitude (a strongly nonlinear response)",
                         s.force_tolerance, out.residual));
       // Modified Newton: the Hessian of the rest state (or of the last refactorisation) as
       // long as it contracts the residual tenfold per iteration (it does by about the strain,
