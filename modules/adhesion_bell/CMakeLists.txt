@@ -1,6 +1,6 @@
 # Adhesion model "bell": stochastic Bell bonds + repulsion (paper eqs. 2-6).
 capsim_add_module(adhesion_bell
-  SOURCES src/bell.cpp src/bench.cpp src/register.cpp
+  SOURCES src/bell.cpp src/bell_options.cpp src/bench.cpp src/register.cpp
   REGISTER register_adhesion_bell
   HEADERS capsim/adhesion/bell.hpp
   DEPENDS capsim::adhesion_common)
@@ -22,8 +22,9 @@ target_link_libraries(capsim_bench_adhesion PRIVATE capsim::builtin capsim_warni
 if(CAPSIM_BUILD_TESTS)
   # Unit tests: rate laws and probabilities, pair search, parameters, registration.
   # test_bell_kernels.cpp: the vectorised kernels (src/bell_kernels.hpp) against BellBond.
+  # test_bell_options.cpp: the model options and the contact observables, by hand.
   capsim_add_test(test_adhesion_bell
-    SOURCES tests/test_bell_unit.cpp tests/test_bell_kernels.cpp
+    SOURCES tests/test_bell_unit.cpp tests/test_bell_kernels.cpp tests/test_bell_options.cpp
     LIBS capsim::adhesion_bell
     LABELS unit)
   target_include_directories(test_adhesion_bell PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -20,6 +20,7 @@
 // thread count; every sum runs in chunk order, so neither do the forces.
 #include <capsim/adhesion/bell.hpp>
 
+#include "bell_detail.hpp"
 #include "bell_kernels.hpp"
 
 #include <capsim/core/error.hpp>
@@ -37,36 +38,15 @@ namespace capsim::adhesion {
 using bell_kernels::kLanes;
 using bell_kernels::kSlack;
 
+using bell_detail::grow_to;
+using bell_detail::hazard_step_exact;
+using bell_detail::kCellSubdivisions;
+using bell_detail::kInitialThresholdStep;
+using bell_detail::pair_entity;
+using bell_detail::threshold;
+
 namespace {
 constexpr double k_boltzmann = 1.380649e-23; // J/K
-
-std::uint64_t pair_entity(std::int32_t a_node, std::int32_t b_node) {
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a_node)) << 32) |
-         static_cast<std::uint64_t>(static_cast<std::uint32_t>(b_node));
-}
-
-// k dt = exp(log_k_dt) with std::exp (scalar paths; inf for a huge stretch, 0 for NaN).
-inline double hazard_step_exact(double log_k_dt) {
-  return std::isnan(log_k_dt) ? 0.0 : std::exp(log_k_dt);
-}
-
-// The rupture threshold E ~ Exp(1) of a bond formed at `step` (u in (0, 1): E in (0, 37.5]).
-// Bonds set from outside without hazard state use step 2^64 - 1, never a simulation step.
-constexpr std::uint64_t kInitialThresholdStep = ~std::uint64_t(0);
-double threshold(const CounterRng& rupture, std::uint64_t step, std::int32_t a_node,
-                 std::int32_t b_node) {
-  return -std::log(rupture.uniform(step, pair_entity(a_node, b_node)));
-}
-
-// Grows v to at least n elements (never shrinks; no allocation once large enough).
-template <class T>
-void grow_to(std::vector<T>& v, std::size_t n) {
-  if (v.size() < n) v.resize(std::max(n, 2 * v.size()));
-}
-
-// Cell-list cells of edge >= r_cut / 2, a query scans 5 cells along each axis: ~1/3 fewer
-// distance tests than r_cut-sized cells on a flat substrate.
-constexpr int kCellSubdivisions = 2;
 } // namespace
 
 // ---------------------------------------------------------------------------------------
@@ -99,6 +79,22 @@ const Schema& BellParams::schema() {
                "until it ruptures by eq. 4)");
     sc.boolean("repel_bonded", true,
                "the repulsion (eq. 3) acts on bonded pairs too (false: on unbonded pairs only)");
+    sc.choice("bond_reference", "paper", {"paper", "tether"},
+              "paper: U = kappa/2 (r - l_eq)^2 from birth (eq. 2 as written); tether: born "
+              "unstressed, rest length = length at formation, force, energy and k_r use "
+              "r - r_formed, k_f = k_on (Dembo et al. 1988)");
+    sc.integer("max_bonds_per_node", 0, 0, 1000000, "bonds",
+               "most bonds per capsule node and per substrate node (0: no limit); competing "
+               "formations are granted earliest event time first");
+    sc.integer("neighbour_interval", 1, 1, 1000000, "steps",
+               "steps between candidate-pair searches (1: every step); in between unbonded "
+               "pairs outside the list are not seen (bonds always act)");
+    sc.real("neighbour_skin", 0.0, 0.0, inf, "dx",
+            "with neighbour_interval > 1: the list holds pairs within r_cut + skin and is "
+            "renewed early once a node moved > skin/2 (no pair missed); 0: frozen list");
+    sc.integer("decision_interval", 1, 1, 1000000, "steps",
+               "formation/rupture decided at steps t with t % N == 0: w_f = 1 - exp(-k_f N dt), "
+               "rupture by the hazard integrated over the N steps; forces every step");
     return sc;
   }();
   return s;
@@ -118,6 +114,12 @@ BellParams BellParams::from(const ParamSet& p) {
   b.rupture_buffer = p.integer("rupture_buffer");
   b.cut_at_r_cut = p.boolean("cut_at_r_cut");
   b.repel_bonded = p.boolean("repel_bonded");
+  b.bond_reference =
+      p.text("bond_reference") == "tether" ? BondReference::tether : BondReference::paper;
+  b.max_bonds_per_node = p.integer("max_bonds_per_node");
+  b.neighbour_interval = p.integer("neighbour_interval");
+  b.neighbour_skin = p.real("neighbour_skin");
+  b.decision_interval = p.integer("decision_interval");
   return b;
 }
 
@@ -137,6 +139,11 @@ void BellParams::validate(const std::string& key_path) const {
   put("rupture_buffer", rupture_buffer);
   put("cut_at_r_cut", cut_at_r_cut);
   put("repel_bonded", repel_bonded);
+  put("bond_reference", std::string(bond_reference == BondReference::tether ? "tether" : "paper"));
+  put("max_bonds_per_node", max_bonds_per_node);
+  put("neighbour_interval", neighbour_interval);
+  put("neighbour_skin", neighbour_skin);
+  put("decision_interval", decision_interval);
   if (!std::isfinite(r_cut()))
     throw ConfigError(key_path + ".r_cut_factor", fmt::format("{}", r_cut_factor),
                       "r_cut_factor * l_eq finite", "1", "cut-off overflows");
@@ -196,7 +203,9 @@ std::size_t BellAdhesion::Chunk::memory_bytes() const {
   return sizeof(Chunk) +
          (f_node.capacity() + next_b_local.capacity() + next_b.capacity()) * sizeof(std::int32_t) +
          (f_x.capacity() + f_y.capacity() + f_z.capacity() + next_h.capacity()) * sizeof(double) +
-         events.capacity() * sizeof(RuptureEvent);
+         events.capacity() * sizeof(RuptureEvent) +
+         (next_l0.capacity() + next_tau.capacity()) * sizeof(double) + next_fresh.capacity() +
+         (nl_off.capacity() + nl_jb.capacity()) * sizeof(std::int32_t);
 }
 
 namespace {
@@ -233,6 +242,10 @@ void BellAdhesion::bind(ElasticBody& a, ElasticBody& b) {
     v->clear();
   bond_h_.clear();
   next_h_.clear();
+  bond_l0_.clear();
+  next_l0_.clear();
+  nl_step_ = -1;
+  nl_ref_.clear();
   off_.assign(a_ids_.size() + 1, 0);
   next_count_.assign(a_ids_.size(), 0);
   chunks_.resize(chunk_count(a_ids_.size(), chunk_size));
@@ -252,14 +265,14 @@ void BellAdhesion::compute_forces(const StepInfo& step) {
   for (auto& s : scratch_)
     if (s.slot.size() != b_ids_.size() + 1) s.slot.assign(b_ids_.size() + 1, -1);
 
-  const std::int64_t bad = cells_.build(b_->nodes(), b_ids_, params_.r_cut(), kCellSubdivisions);
-  if (bad >= 0)
-    throw NumericalInstability(step.step, "adhesion", "bell",
-                               fmt::format("{} node {}", b_->name(), b_ids_[std::size_t(bad)]),
-                               std::numeric_limits<double>::quiet_NaN(), "non-finite position");
   if (!(step.dt > 0) || !std::isfinite(step.dt))
     throw NumericalInstability(step.step, "adhesion", "bell", "StepInfo::dt", step.dt,
                                "time step must be positive and finite");
+  if (!params_.paper_schedule()) { // model options: the scalar step (src/bell_options.cpp)
+    compute_forces_options(step, nt);
+    return;
+  }
+  build_cells(step.step, params_.r_cut());
 
   // Per-step bound on the formation probability, so that most unbonded pairs decide without
   // exp(): w_f <= w_f at the maximum of log k_f over r in [0, r_cut] (at r - l_eq = s/q,
@@ -290,14 +303,7 @@ void BellAdhesion::compute_forces(const StepInfo& step) {
   if (direct_) bell_kernels::aos_to_soa(b_force_.data(), b_ids_, b_contiguous_, bn);
 
   // Serial reductions in chunk order (deterministic).
-  for (const Chunk& c : chunks_)
-    if (c.bad_a >= 0)
-      throw NumericalInstability(step.step, "adhesion", "bell",
-                                 c.bad_b >= 0
-                                     ? fmt::format("bond {} node {} - {} node {}", a_->name(),
-                                                   c.bad_a, b_->name(), c.bad_b)
-                                     : fmt::format("{} node {}", a_->name(), c.bad_a),
-                                 c.bad_value, "non-finite position or bond length");
+  throw_if_bad(step.step);
   double energy = 0, tension = 0, length = 0, mx = 0, my = 0;
   std::int64_t bonds = 0, formed = 0, broken = 0, pairs = 0;
   std::size_t next_total = 0;
@@ -352,17 +358,40 @@ void BellAdhesion::compute_forces(const StepInfo& step) {
     } else {
       pos += c.nb;
     }
-    for (RuptureEvent ev : c.events) {
-      ev.dx -= cx;
-      ev.dy -= cy;
-      ev.r = std::hypot(ev.dx, ev.dy);
-      pending_events_.push_back(ev);
-    }
+    queue_events(c, cx, cy);
   }
   CAPSIM_CHECK(pos == next_total, "adhesion 'bell': next bond list out of step");
   pending_formed_ = formed;
   pending_broken_ = broken;
   pending_ = true;
+}
+
+void BellAdhesion::build_cells(std::int64_t step, double cutoff) {
+  const std::int64_t bad = cells_.build(b_->nodes(), b_ids_, cutoff, kCellSubdivisions);
+  if (bad >= 0)
+    throw NumericalInstability(step, "adhesion", "bell",
+                               fmt::format("{} node {}", b_->name(), b_ids_[std::size_t(bad)]),
+                               std::numeric_limits<double>::quiet_NaN(), "non-finite position");
+}
+
+void BellAdhesion::throw_if_bad(std::int64_t step) const {
+  for (const Chunk& c : chunks_)
+    if (c.bad_a >= 0)
+      throw NumericalInstability(step, "adhesion", "bell",
+                                 c.bad_b >= 0
+                                     ? fmt::format("bond {} node {} - {} node {}", a_->name(),
+                                                   c.bad_a, b_->name(), c.bad_b)
+                                     : fmt::format("{} node {}", a_->name(), c.bad_a),
+                                 c.bad_value, "non-finite position or bond length");
+}
+
+void BellAdhesion::queue_events(const Chunk& c, double cx, double cy) {
+  for (RuptureEvent ev : c.events) {
+    ev.dx -= cx;
+    ev.dy -= cy;
+    ev.r = std::hypot(ev.dx, ev.dy);
+    pending_events_.push_back(ev);
+  }
 }
 
 // Sums of one chunk, in a fixed order of additions for a given chunk.
@@ -633,6 +662,7 @@ void BellAdhesion::apply_topology(const StepInfo&) {
   bond_b_.swap(next_b_);
   bond_b_local_.swap(next_b_local_);
   bond_h_.swap(next_h_);
+  bond_l0_.swap(next_l0_); // (tether only; both empty otherwise)
   off_[0] = 0;
   for (std::size_t ia = 0; ia < a_ids_.size(); ++ia)
     off_[ia + 1] = off_[ia] + next_count_[ia];
@@ -679,10 +709,11 @@ void BellAdhesion::evaluate_energy_only() {
   for (std::size_t k = 0; k < bond_a_.size(); ++k) {
     const auto i = std::size_t(bond_a_[k]), j = std::size_t(bond_b_[k]);
     const double r = std::hypot(an.x[i] - bn.x[j], an.y[i] - bn.y[j], an.z[i] - bn.z[j]);
-    e += 0.5 * params_.kappa * (r - params_.l_eq) * (r - params_.l_eq);
+    const double rest = rest_length(k);
+    e += 0.5 * params_.kappa * (r - rest) * (r - rest);
     if (!params_.repel_bonded)
       e -= physics_.repulsion.energy(r); // counted above with the pairs in range
-    tension += params_.kappa * (r - params_.l_eq);
+    tension += params_.kappa * (r - rest);
     length += r;
   }
   energy_ = e;
@@ -694,7 +725,8 @@ void BellAdhesion::evaluate_energy_only() {
 
 void BellAdhesion::set_bonds(std::span<const std::int32_t> a_nodes,
                              std::span<const std::int32_t> b_nodes,
-                             std::span<const double> hazard_left) {
+                             std::span<const double> hazard_left,
+                             std::span<const double> rest_length) {
   CAPSIM_CHECK(a_ && b_, "adhesion 'bell': set_bonds() before bind()");
   if (a_nodes.size() != b_nodes.size())
     throw Error(fmt::format("adhesion 'bell': set_bonds() got {} capsule and {} substrate ids",
@@ -704,11 +736,23 @@ void BellAdhesion::set_bonds(std::span<const std::int32_t> a_nodes,
   if (given_h && hazard_left.size() != n)
     throw Error(fmt::format("adhesion 'bell': set_bonds() got {} bonds but {} hazards", n,
                             hazard_left.size()));
+  // Between two decisions (decision_interval > 1) a used-up hazard waits for the next one.
+  const bool h_positive = params_.decision_interval == 1;
   for (std::size_t k = 0; given_h && k < n; ++k)
-    if (!(hazard_left[k] > 0) || !std::isfinite(hazard_left[k]))
+    if (!(hazard_left[k] > 0 || !h_positive) || !std::isfinite(hazard_left[k]))
       throw Error(fmt::format("adhesion 'bell': set_bonds() bond {} has remaining hazard {} "
-                              "(must be positive and finite)",
-                              k, hazard_left[k]));
+                              "(must be {}finite)",
+                              k, hazard_left[k], h_positive ? "positive and " : ""));
+  const bool tether = params_.bond_reference == BondReference::tether;
+  if (!rest_length.empty() && (!tether || rest_length.size() != n))
+    throw Error(fmt::format("adhesion 'bell': set_bonds() got {} rest lengths for {} bonds{}",
+                            rest_length.size(), n,
+                            tether ? "" : " (only bond_reference tether has them)"));
+  for (std::size_t k = 0; k < rest_length.size(); ++k)
+    if (!(rest_length[k] >= 0) || !std::isfinite(rest_length[k]))
+      throw Error(fmt::format("adhesion 'bell': set_bonds() bond {} has rest length {} (must "
+                              "be finite and >= 0)",
+                              k, rest_length[k]));
   std::vector<std::uint64_t> keys(n);
   std::vector<std::int32_t> count(a_ids_.size() + 1, 0);
   for (std::size_t k = 0; k < n; ++k) {
@@ -734,6 +778,9 @@ void BellAdhesion::set_bonds(std::span<const std::int32_t> a_nodes,
   bond_b_.assign(n, 0);
   bond_b_local_.assign(n, 0);
   bond_h_.assign(n, 0.0);
+  bond_l0_.assign(tether ? n : 0, 0.0);
+  const NodeSet& an = a_->nodes();
+  const NodeSet& bn = b_->nodes();
   for (std::size_t k = 0; k < n; ++k) {
     const auto ia = std::size_t(a_local_of_[std::size_t(a_nodes[k])]);
     const auto p = std::size_t(count[ia]++);
@@ -742,6 +789,12 @@ void BellAdhesion::set_bonds(std::span<const std::int32_t> a_nodes,
     bond_b_local_[p] = b_local_of_[std::size_t(b_nodes[k])];
     bond_h_[p] = given_h ? hazard_left[k]
                          : threshold(rng_rupture_, kInitialThresholdStep, a_nodes[k], b_nodes[k]);
+    if (tether) { // given, or born now at the present length
+      const auto i = std::size_t(a_nodes[k]), j = std::size_t(b_nodes[k]);
+      bond_l0_[p] = !rest_length.empty()
+                        ? rest_length[k]
+                        : std::hypot(an.x[i] - bn.x[j], an.y[i] - bn.y[j], an.z[i] - bn.z[j]);
+    }
   }
   rebuild_offsets();
   pending_ = false;
@@ -768,6 +821,7 @@ void BellAdhesion::save_state(StateWriter& out) const {
   out.put("bond_a", bond_a_);
   out.put("bond_b", bond_b_);
   out.put("bond_hazard_left", bond_h_);
+  if (params_.bond_reference == BondReference::tether) out.put("bond_rest_length", bond_l0_);
   const std::size_t ne = events_.size();
   std::vector<std::int64_t> step(ne);
   std::vector<double> geo(4 * ne);
@@ -791,6 +845,7 @@ void BellAdhesion::save_state(StateWriter& out) const {
   out.put("counters", std::span<const std::int64_t>(counters));
   const double obs[3] = {energy_, mean_tension_, mean_length_};
   out.put("observables", std::span<const double>(obs));
+  save_options_state(out);
 }
 
 void BellAdhesion::load_state(StateReader& in) {
@@ -804,8 +859,13 @@ void BellAdhesion::load_state(StateReader& in) {
   h.resize(a.size());
   in.get("bond_b", b);
   in.get("bond_hazard_left", h);
+  std::vector<double> l0;
+  if (params_.bond_reference == BondReference::tether) {
+    l0.resize(a.size());
+    in.get("bond_rest_length", l0);
+  }
   try {
-    set_bonds(a, b, h); // validates nodes, duplicates and hazards
+    set_bonds(a, b, h, l0); // validates nodes, duplicates, hazards and rest lengths
   } catch (const CheckpointError&) {
     throw;
   } catch (const Error& e) {
@@ -839,6 +899,7 @@ void BellAdhesion::load_state(StateReader& in) {
   energy_ = obs[0]; // set_bonds evaluated them at the restored positions; keep the saved ones
   mean_tension_ = obs[1];
   mean_length_ = obs[2];
+  load_options_state(in);
 }
 
 void BellAdhesion::drain_ruptures(std::vector<RuptureEvent>& out) {
@@ -884,11 +945,61 @@ void BellAdhesion::snapshot(EventTable& out) const {
     const double len = std::sqrt((an.x[i] - bn.x[j]) * (an.x[i] - bn.x[j]) +
                                  (an.y[i] - bn.y[j]) * (an.y[i] - bn.y[j]) +
                                  (an.z[i] - bn.z[j]) * (an.z[i] - bn.z[j]));
-    const double log_kr_dt = physics_.log_rupture(len) + log_dt_;
+    const double rest = rest_length(k); // (l_eq, or a tether's length at formation)
+    const double log_kr_dt = physics_.log_k_off + physics_.s * (len - rest) + log_dt_; // eq. 4
     out.rows.insert(out.rows.end(),
-                    {dx, dy, std::hypot(dx, dy), len, params_.kappa * (len - params_.l_eq),
+                    {dx, dy, std::hypot(dx, dy), len, params_.kappa * (len - rest),
                      std::exp(log_kr_dt), step_probability(log_kr_dt), double(i), double(j)});
   }
+}
+
+BellContact BellAdhesion::contact() const {
+  BellContact m;
+  if (!a_ || !b_ || bond_a_.empty()) return m;
+  const NodeSet& an = a_->nodes();
+  const NodeSet& bn = b_->nodes();
+  const std::size_t nb = bond_a_.size();
+  // Contact centre: mean substrate anchor (each bond once).
+  for (std::size_t k = 0; k < nb; ++k) {
+    const auto j = std::size_t(bond_b_[k]);
+    m.cx += bn.x[j];
+    m.cy += bn.y[j];
+    m.cz += bn.z[j];
+  }
+  m.bonds = std::int64_t(nb);
+  m.cx /= double(nb);
+  m.cy /= double(nb);
+  m.cz /= double(nb);
+  // Radius: the distinct bonded capsule nodes (bonds are grouped by capsule node).
+  double sum2 = 0, max2 = 0;
+  for (std::size_t ia = 0; ia < a_ids_.size(); ++ia) {
+    if (off_[ia + 1] == off_[ia]) continue;
+    const auto i = std::size_t(a_ids_[ia]);
+    const double d2 = (an.x[i] - m.cx) * (an.x[i] - m.cx) + (an.y[i] - m.cy) * (an.y[i] - m.cy);
+    sum2 += d2;
+    max2 = std::max(max2, d2);
+    ++m.bonded_nodes;
+  }
+  m.radius = std::sqrt(2.0 * sum2 / double(m.bonded_nodes));
+  m.radius_max = std::sqrt(max2);
+  // Tension moment about +y through the centre, stretch of the rear and front bonds.
+  for (std::size_t k = 0; k < nb; ++k) {
+    const auto i = std::size_t(bond_a_[k]), j = std::size_t(bond_b_[k]);
+    const double dx = an.x[i] - bn.x[j], dy = an.y[i] - bn.y[j], dz = an.z[i] - bn.z[j];
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz), ext = r - rest_length(k);
+    const double g = r > 0 ? -params_.kappa * ext / r : 0.0; // spring force on i along d
+    m.tension_moment += (an.z[i] - m.cz) * (g * dx) - (an.x[i] - m.cx) * (g * dz);
+    if (an.x[i] < m.cx) {
+      ++m.rear;
+      m.stretch_rear += ext;
+    } else if (an.x[i] > m.cx) {
+      ++m.front;
+      m.stretch_front += ext;
+    }
+  }
+  if (m.rear > 0) m.stretch_rear /= double(m.rear);
+  if (m.front > 0) m.stretch_front /= double(m.front);
+  return m;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -933,6 +1044,18 @@ void BellAdhesion::observe(Observables& out) const {
   out.add("mean_bond_length", "dx", mean_length_);
   out.add("energy", "m*dx^2/dt^2", energy_);
   out.add("ruptures_dropped", "1", double(dropped_));
+  const BellContact m = contact();
+  out.add("contact_x", "dx", m.cx);
+  out.add("contact_y", "dx", m.cy);
+  out.add("contact_z", "dx", m.cz);
+  out.add("contact_radius", "dx", m.radius);
+  out.add("contact_radius_max", "dx", m.radius_max);
+  out.add("bonded_capsule_nodes", "1", double(m.bonded_nodes));
+  out.add("tension_moment_y", "m*dx^2/dt^2", m.tension_moment);
+  out.add("bonds_rear", "1", double(m.rear));
+  out.add("bonds_front", "1", double(m.front));
+  out.add("mean_stretch_rear", "dx", m.stretch_rear);
+  out.add("mean_stretch_front", "dx", m.stretch_front);
 }
 
 std::size_t BellAdhesion::memory_bytes() const {
@@ -940,7 +1063,11 @@ std::size_t BellAdhesion::memory_bytes() const {
   for (const auto* v : {&a_ids_, &b_ids_, &a_local_of_, &b_local_of_, &bond_a_, &bond_b_,
                         &bond_b_local_, &off_, &next_a_, &next_b_, &next_b_local_, &next_count_})
     m += v->capacity() * sizeof(std::int32_t);
-  m += (bond_h_.capacity() + next_h_.capacity() + b_force_.capacity()) * sizeof(double);
+  m += (bond_h_.capacity() + next_h_.capacity() + b_force_.capacity() + bond_l0_.capacity() +
+        next_l0_.capacity() + nl_ref_.capacity()) *
+       sizeof(double);
+  m += (count_a_.capacity() + count_b_.capacity()) * sizeof(std::int32_t) +
+       formations_.capacity() * sizeof(Formation);
   for (const Chunk& c : chunks_)
     m += c.memory_bytes();
   for (const Scratch& s : scratch_)

@@ -85,6 +85,12 @@ struct PairArrays; // the vectorised pair loop's view of its arrays (src/bell_ke
 struct PairLaw;    // the pair loop's constants for one step (src/bell_kernels.hpp)
 } // namespace bell_kernels
 
+/// Which length a bond's spring, energy and rupture rate are measured from (`bond_reference`).
+enum class BondReference {
+  paper, ///< eq. 2 as written: U = kappa/2 (r - l_eq)^2 from birth, stretch r - l_eq
+  tether ///< born unstressed: rest length r_formed = r at formation, stretch r - r_formed
+};
+
 /// Parameters of the Bell model (see the header comment). C++ drivers may fill this with
 /// designated initialisers; BellAdhesion's constructor validates it against schema().
 struct BellParams {
@@ -104,8 +110,28 @@ struct BellParams {
   /// true (default): the repulsion of eq. 3 acts on every pair within r_cut, bonded or not;
   /// false: only on unbonded pairs (a bonded pair feels its spring alone).
   bool repel_bonded = true;
+  /// The model choices the paper leaves open (docs/modules/adhesion_bell.md, "Model options");
+  /// the defaults are the paper as written.
+  BondReference bond_reference = BondReference::paper;
+  /// Most bonds a capsule node or a substrate node may hold (0: no limit); formations beyond
+  /// it are refused, earliest event time first.
+  std::int64_t max_bonds_per_node = 0;
+  /// Steps between candidate-pair searches (1: every step); the list holds the pairs within
+  /// r_cut + neighbour_skin at the search and is also renewed once any adhesive node has moved
+  /// more than neighbour_skin/2 since then (skin 0: the list is frozen in between).
+  std::int64_t neighbour_interval = 1;
+  double neighbour_skin = 0.0;
+  /// Steps between formation/rupture decisions (1: every step): at steps t with
+  /// t % decision_interval == 0, w_f = 1 - exp(-k_f N dt), rupture by the hazard integrated
+  /// over the N steps since the previous decision.
+  std::int64_t decision_interval = 1;
 
   double r_cut() const { return r_cut_factor * l_eq; }
+  /// Every model option at the paper's value: the step runs the vectorised pair loop.
+  bool paper_schedule() const {
+    return bond_reference == BondReference::paper && max_bonds_per_node == 0 &&
+           neighbour_interval == 1 && decision_interval == 1;
+  }
   static const Schema& schema();
   /// Reads a validated ParamSet.
   static BellParams from(const ParamSet& p);
@@ -171,6 +197,24 @@ struct RuptureEvent {
   std::int32_t a_node, b_node; ///< capsule and substrate node indices
 };
 
+/// The contact seen through the bond population (observables of `bell`, docs/modules/
+/// adhesion_bell.md "Contact observables"). Flow along +x, substrate normal +z: the
+/// flow-shear plane is x-z and moments are about +y.
+struct BellContact {
+  std::int64_t bonds = 0;        ///< bonds counted
+  std::int64_t bonded_nodes = 0; ///< distinct capsule nodes with at least one bond
+  double cx = 0, cy = 0, cz = 0; ///< contact centre: mean substrate anchor of the bonds [dx]
+  /// sqrt(2) x the RMS in-plane distance of the bonded capsule nodes from the centre: the
+  /// radius of a uniformly populated disc [dx]; and the largest such distance [dx].
+  double radius = 0, radius_max = 0;
+  /// Sum over bonds of ((x_i - c) x T)_y: T the spring force of the bond on capsule node i,
+  /// lever arm from the contact centre to x_i [m dx^2/dt^2]; > 0 turns +z into +x (the sense
+  /// in which a shear flow along +x over the substrate rolls the capsule).
+  double tension_moment = 0;
+  std::int64_t rear = 0, front = 0;           ///< bonds with x_i < cx, x_i > cx
+  double stretch_rear = 0, stretch_front = 0; ///< their mean stretch r - rest length [dx]
+};
+
 class BellAdhesion final : public Adhesion {
 public:
   /// Validates `params` (ConfigError names `key_path`.<key>).
@@ -187,8 +231,12 @@ public:
   void report(GroupReport& report, const Units& units) const override;
   /// bonds, bonds_formed / bonds_broken (since the previous observe() call), their running
   /// totals, pairs_in_range, mean_bond_tension (kappa (r - l_eq), positive when stretched),
-  /// mean_bond_length, energy, ruptures_dropped.
+  /// mean_bond_length, energy, ruptures_dropped, and the contact observables of contact()
+  /// (contact_x/y/z, contact_radius, contact_radius_max, bonded_capsule_nodes,
+  /// tension_moment_y, bonds_rear, bonds_front, mean_stretch_rear, mean_stretch_front).
   void observe(Observables& out) const override;
+  /// The contact measures of the bonds present now, at the nodes' present positions.
+  BellContact contact() const;
   std::size_t memory_bytes() const override;
   /// Checkpoint: the bonds with their remaining hazards, rupture events not yet drained, the
   /// counters and the last step's observables (docs/checkpoint.md).
@@ -206,14 +254,23 @@ public:
   /// Remaining integrated hazard E - H (> 0) of each bond, same order as bond_nodes_a/b(): the
   /// bond breaks in the first step whose k_r(r) dt uses it up.
   std::span<const double> bond_hazard_left() const { return bond_h_; }
+  /// Rest length of each bond (bond_reference tether: its length at formation), same order;
+  /// empty with bond_reference paper (every bond rests at l_eq).
+  std::span<const double> bond_rest_length() const { return bond_l0_; }
+  /// Rest length of bond k (l_eq, or its length at formation for a tether).
+  double rest_length(std::size_t k) const { return bond_l0_.empty() ? params_.l_eq : bond_l0_[k]; }
   /// Replaces the bond list (order within one capsule node is kept). With `hazard_left` (one
-  /// value > 0 per bond, from bond_hazard_left()) it is a checkpoint restart: lists saved from
-  /// bond_nodes_a/b() and bond_hazard_left() restore the run bit for bit. Without it, it is an
-  /// initial condition: every bond gets a fresh threshold (memoryless: the same law). Throws
-  /// Error for a pair that is not (adhesive node of A, adhesive node of B) or appears twice, or
-  /// for a hazard that is not a positive number.
+  /// value per bond, from bond_hazard_left()) it is a checkpoint restart: lists saved from
+  /// bond_nodes_a/b() and bond_hazard_left() (and, for tethers, bond_rest_length()) restore
+  /// the run bit for bit. Without it, it is an initial condition: every bond gets a fresh
+  /// threshold (memoryless: the same law). `rest_length` (tether only; one value per bond)
+  /// gives the rest lengths; without it a tether rests at its present length (born now).
+  /// Throws Error for a pair that is not (adhesive node of A, adhesive node of B) or appears
+  /// twice, for a hazard that is not finite or (decision_interval 1) not positive, or for a
+  /// rest length that is not finite and >= 0.
   void set_bonds(std::span<const std::int32_t> a_nodes, std::span<const std::int32_t> b_nodes,
-                 std::span<const double> hazard_left = {});
+                 std::span<const double> hazard_left = {},
+                 std::span<const double> rest_length = {});
   /// Bonds every candidate pair within r_cut now (an initial condition: e.g. the benchmark,
   /// or starting a contact from the fully bound state). Applied immediately.
   void form_all_bonds();
@@ -253,6 +310,12 @@ private:
     std::vector<std::int32_t> next_b_local, next_b;
     std::vector<double> next_h;
     std::size_t nb = 0;
+    // Model options only (src/bell_options.cpp): rest lengths of the next bonds, whether an
+    // entry is a formation (1; 2: refused by max_bonds_per_node) and its event time, and the
+    // candidate-pair list of the chunk's capsule nodes (offsets per node, B local indices).
+    std::vector<double> next_l0, next_tau;
+    std::vector<std::uint8_t> next_fresh;
+    std::vector<std::int32_t> nl_off, nl_jb;
     std::vector<RuptureEvent> events; // absolute midpoints (x, y) in dx, dy
     double energy = 0, tension = 0, length = 0, mid_x = 0, mid_y = 0;
     std::int64_t bonds = 0, formed = 0, broken = 0, pairs = 0;
@@ -293,6 +356,18 @@ private:
   void form_bonds(NodeStep& ns);
   void rebuild_offsets();
   void evaluate_energy_only();
+  void build_cells(std::int64_t step, double cutoff);      // NumericalInstability for a bad node
+  void throw_if_bad(std::int64_t step) const;              // a chunk met a non-finite value
+  void queue_events(const Chunk& c, double cx, double cy); // relative to the contact centre
+  // The step with model options (src/bell_options.cpp): scalar, per chunk of capsule nodes.
+  void compute_forces_options(const StepInfo& step, int threads);
+  void process_chunk_options(Chunk& c, std::size_t begin, std::size_t end, std::int64_t step,
+                             Scratch& scratch);
+  void build_neighbours(Chunk& c, std::size_t begin, std::size_t end);
+  bool neighbours_stale(std::int64_t step) const;
+  void refuse_over_limit();
+  void save_options_state(StateWriter& out) const;
+  void load_options_state(StateReader& in);
 
   BellParams params_;
   BellBond physics_;
@@ -309,6 +384,7 @@ private:
   // integrated hazard E - H of each bond (persistent state, with bond_a_ and bond_b_).
   std::vector<std::int32_t> bond_a_, bond_b_, bond_b_local_, off_;
   std::vector<double> bond_h_;
+  std::vector<double> bond_l0_, next_l0_; // tether: rest length per bond (empty: paper)
   // Decided in compute_forces, committed by apply_topology.
   std::vector<std::int32_t> next_a_, next_b_, next_b_local_, next_count_;
   std::vector<double> next_h_;
@@ -325,6 +401,21 @@ private:
   std::vector<double> b_force_; // direct: B's force accumulators, (x, y, z, 0) per B local index
   std::vector<Chunk> chunks_;
   std::vector<Scratch> scratch_;
+
+  // Model options: the step decides (t % decision_interval == 0), the candidate-pair list is
+  // renewed this step; the list's build step (-1: none) and, with a skin, the adhesive nodes'
+  // positions at the build (A's then B's, x y z); the per-node bond counts of the limit.
+  bool decide_ = true, renew_ = true;
+  double log_decision_dt_ = 0;
+  std::int64_t nl_step_ = -1;
+  std::vector<double> nl_ref_;
+  std::vector<std::int32_t> count_a_, count_b_;
+  struct Formation {
+    double tau;
+    std::int32_t a, b;
+    std::uint32_t chunk, index;
+  };
+  std::vector<Formation> formations_;
 
   std::vector<RuptureEvent> events_;
   std::int64_t dropped_ = 0;
