@@ -476,8 +476,7 @@ TEST_CASE("contact observables of a hand-built bond set") {
 TEST_CASE("options: the list, the rest lengths and used-up hazards survive save/load") {
   BellParams p{};
   p.bond_reference = BondReference::tether;
-  p.neighbour_interval = 10;
-  p.neighbour_skin = 0.5;
+  p.neighbour_interval = 10; // frozen list: its content is state that changes results
   p.decision_interval = 4;
   p.k_on = 0.2;
   p.k_off = 0.3;

@@ -20,9 +20,11 @@
 #include <capsim/adhesion/bell.hpp>
 
 #include <capsim/core/error.hpp>
+#include <capsim/io/state.hpp>
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -546,4 +548,171 @@ TEST_CASE("rupture events are relative to the contact centre and buffered with a
   }
   bell.drain_ruptures(ev);
   CHECK(ev.size() == 3);
+}
+
+// --- model options (bond_reference, max_bonds_per_node, neighbour_interval, decision_interval)
+
+namespace {
+/// Moves every node of the patch along a fixed path (the same for every model instance), so
+/// that two instances see exactly the same positions whatever their forces.
+void prescribed_motion(Patch& s, std::int64_t t) {
+  for (std::size_t i = 0; i < s.a.nodes().size(); ++i) {
+    const double ph = 0.05 * double(t) + 0.7 * double(i);
+    s.a.nodes().x[i] += 0.03 * std::cos(ph);
+    s.a.nodes().z[i] += 0.04 * std::sin(ph);
+  }
+}
+/// The bonded pairs, sorted (the scalar step keeps a node's bonds in another order).
+std::vector<std::int64_t> bond_list(const BellAdhesion& b) {
+  std::vector<std::int64_t> v;
+  for (std::size_t k = 0; k < b.bond_count(); ++k)
+    v.push_back(std::int64_t(b.bond_nodes_a()[k]) << 32 | b.bond_nodes_b()[k]);
+  std::sort(v.begin(), v.end());
+  return v;
+}
+} // namespace
+
+TEST_CASE("options at neutral values: the scalar step gives the vectorised step's bonds") {
+  // max_bonds_per_node larger than any node can reach, or a candidate-pair list with a skin
+  // large enough that no pair is missed (nodes move 0.05 dx a step, skin 1 dx, searched every
+  // 7 steps): the same decisions as the default step, pair by pair and step by step; forces
+  // to round-off (the scalar step sums in another order).
+  BellParams loose = busy_params();
+  loose.max_bonds_per_node = 1000000;
+  BellParams listed = busy_params();
+  listed.neighbour_interval = 7;
+  listed.neighbour_skin = 1.0;
+  for (const BellParams& q : {loose, listed}) {
+    Patch ref(busy_params()), opt(q);
+    for (Patch* s : {&ref, &opt})
+      s->a.mobile = s->b.mobile = false;
+    for (std::int64_t t = 0; t < 200; ++t) {
+      prescribed_motion(ref, t);
+      prescribed_motion(opt, t);
+      ref.step(t, 1);
+      opt.step(t, 2);
+      INFO("step " << t);
+      REQUIRE(bond_list(ref.bell) == bond_list(opt.bell));
+      REQUIRE(ref.bell.pairs_in_range() == opt.bell.pairs_in_range());
+      for (std::size_t i = 0; i < ref.a.nodes().size(); ++i)
+        REQUIRE(opt.a.nodes().fz[i] == Approx(ref.a.nodes().fz[i]).margin(1e-14));
+      REQUIRE(opt.bell.energy() == Approx(ref.bell.energy()).epsilon(1e-12));
+    }
+    CHECK(ref.bell.formed_total() > 1000);
+    CHECK(ref.bell.broken_total() > 1000);
+  }
+}
+
+TEST_CASE("decision_interval: decision probabilities over N steps are 1 - exp(-k N dt)") {
+  // Formation: 4096 free pairs at r = 2.5, N = 10, k_f N dt = 0.5; the fraction bonded at the
+  // first decision (step 0) is binomial with w = 1 - e^-0.5. Rupture (k_on = 0): 4096 bonds
+  // at r = 3 set before step 1, k_r dt = 0.004; the survivors after the decision at step
+  // 10 m are binomial with S = exp(-10 m k_r dt), and nothing breaks in between. Tolerance
+  // 5 sigma (a two-sided miss probability of 6e-7 per check; the seeds are fixed).
+  const std::size_t n = 4096;
+  {
+    BellParams p{};
+    p.decision_interval = 10;
+    p.k_off = 0;
+    const BellBond law(p);
+    p.k_on = 0.05 / law.k_f(2.5) * p.k_on; // k_f(2.5) N dt = 0.5
+    Pairs s(p, 11, n, {2.5});
+    s.step(0);
+    const double w = 1 - std::exp(-0.5);
+    CHECK(s.bell.physics().k_f(2.5) * 10 == Approx(0.5).epsilon(1e-12));
+    const double got = double(s.bell.bond_count()) / double(n);
+    INFO("bonded fraction " << got << " vs " << w);
+    CHECK(std::abs(got - w) < 5 * std::sqrt(w * (1 - w) / double(n)));
+  }
+  {
+    BellParams p{};
+    p.decision_interval = 10;
+    p.k_on = 0;
+    p.k_off = 0.004 / std::exp(0.9); // k_r(3) dt = 0.004
+    Pairs s(p, 12, n, {3.0});
+    s.bell.form_all_bonds();
+    for (int m = 1; m <= 5; ++m) {
+      for (std::int64_t t = 10 * (m - 1) + 1; t < 10 * m; ++t) {
+        s.step(t);
+        CHECK(s.bell.broken_last_step() == 0);
+      }
+      s.step(10 * m);
+      const double sp = std::exp(-0.004 * 10 * m);
+      const double got = double(s.bell.bond_count()) / double(n);
+      INFO("decision " << m << ": surviving " << got << " vs " << sp);
+      CHECK(std::abs(got - sp) < 5 * std::sqrt(sp * (1 - sp) / double(n)));
+    }
+  }
+}
+
+TEST_CASE("options: 1 and 2 threads identical, no node above max_bonds_per_node") {
+  BellParams p = busy_params();
+  p.bond_reference = BondReference::tether;
+  p.max_bonds_per_node = 2;
+  p.neighbour_interval = 5;
+  p.neighbour_skin = 0.5;
+  p.decision_interval = 3;
+  History h1, h2;
+  Patch s1(p), s2(p);
+  std::int64_t full = 0; // steps x nodes at the limit: the limit is reached
+  for (std::int64_t t = 0; t < 300; ++t) {
+    s1.step(t, 1);
+    record(s1, h1);
+    s2.step(t, 2);
+    record(s2, h2);
+    std::vector<int> na(s1.a.nodes().size(), 0), nb(s1.b.nodes().size(), 0);
+    for (std::int32_t i : s1.bell.bond_nodes_a())
+      ++na[std::size_t(i)];
+    for (std::int32_t j : s1.bell.bond_nodes_b())
+      ++nb[std::size_t(j)];
+    REQUIRE(*std::max_element(na.begin(), na.end()) <= 2);
+    REQUIRE(*std::max_element(nb.begin(), nb.end()) <= 2);
+    full += std::count(na.begin(), na.end(), 2) + std::count(nb.begin(), nb.end(), 2);
+  }
+  CHECK(full > 1000);
+  CHECK(s1.bell.formed_total() > 300);
+  CHECK(s1.bell.broken_total() > 300);
+  CHECK(h1.bonds == h2.bonds);
+  CHECK(same_bits(h1.forces, h2.forces));
+  CHECK(same_bits(h1.positions, h2.positions));
+  CHECK(same_bits(h1.energy, h2.energy));
+  CHECK(same_events(h1.ruptures, h2.ruptures));
+}
+
+TEST_CASE("options: a restart through save_state/load_state continues bit for bit") {
+  BellParams p = busy_params();
+  p.bond_reference = BondReference::tether;
+  p.max_bonds_per_node = 3;
+  p.neighbour_interval = 50; // frozen list (no skin): the list is state that changes results
+  p.decision_interval = 4;
+  Patch full(p), first(p), second(p);
+  History ref, cont;
+  for (std::int64_t t = 0; t < 200; ++t) {
+    prescribed_motion(full, t); // (pairs cross r_cut while the list is frozen)
+    full.step(t, 2);
+    if (t >= 137) record(full, ref);
+    if (t == 136) full.bell.drain_ruptures(ref.ruptures), ref.ruptures.clear();
+  }
+  for (std::int64_t t = 0; t < 137; ++t) { // 137: between two searches and two decisions
+    prescribed_motion(first, t);
+    first.step(t, 1);
+  }
+  StateWriter w;
+  first.bell.save_state(w);
+  second.a.nodes() = first.a.nodes();
+  second.b.nodes() = first.b.nodes();
+  StateReader r(w.bytes(), "test");
+  second.bell.load_state(r);
+  CHECK(r.at_end());
+  second.bell.drain_ruptures(cont.ruptures);
+  cont.ruptures.clear();
+  for (std::int64_t t = 137; t < 200; ++t) {
+    prescribed_motion(second, t);
+    second.step(t, 2);
+    record(second, cont);
+  }
+  CHECK(cont.bonds == ref.bonds);
+  CHECK(same_bits(cont.forces, ref.forces));
+  CHECK(same_bits(cont.positions, ref.positions));
+  CHECK(same_events(cont.ruptures, ref.ruptures));
 }
