@@ -426,3 +426,73 @@ TEST_CASE("contract: observables, report, memory") {
               ParamSet::from(registry().adhesion(name).schema, {})) > 0);
   }
 }
+
+#ifdef CAPSIM_CONTRACT_HAVE_BELL
+TEST_CASE("contract (bell): with every model option on, save/load exact and force = -dU/dr") {
+  // bond_reference tether (per-bond rest lengths), max_bonds_per_node, a frozen candidate-pair
+  // list and decisions every 4 steps: the state they add survives a checkpoint taken between
+  // two decisions and two searches, and the forces stay the gradient of energy().
+  const auto& info = registry().adhesion("bell");
+  const ParamSet p = ParamSet::from(info.schema,
+                                    {{"k_on", 5.0e-2},
+                                     {"k_off", 1.0e-2},
+                                     {"bond_reference", std::string("tether")},
+                                     {"max_bonds_per_node", std::int64_t(3)},
+                                     {"neighbour_interval", std::int64_t(25)},
+                                     {"decision_interval", std::int64_t(4)}},
+                                    "adhesion[0]");
+  const double rc = cutoff_of("bell");
+  Contact ref("bell", rc, 5, &p), first("bell", rc, 5, &p), second("bell", rc, 5, &p);
+  for (std::int64_t t = 0; t < 151; ++t) {
+    ref.step(t);
+    first.step(t);
+  }
+  first.copy_state_to(second, "bell");
+  for (std::int64_t t = 151; t < 301; ++t) {
+    ref.step(t);
+    second.step(t);
+    using Field = std::vector<double> NodeSet::*;
+    for (Field v : {&NodeSet::fx, &NodeSet::fy, &NodeSet::fz}) {
+      REQUIRE(std::memcmp((ref.a.nodes().*v).data(), (second.a.nodes().*v).data(),
+                          ref.a.nodes().size() * sizeof(double)) == 0);
+      REQUIRE(std::memcmp((ref.b.nodes().*v).data(), (second.b.nodes().*v).data(),
+                          ref.b.nodes().size() * sizeof(double)) == 0);
+    }
+  }
+  Observables o1, o2;
+  ref.m->observe(o1);
+  second.m->observe(o2);
+  CHECK(contract::same_bits(o1.values(), o2.values(), "observables"));
+  EventTable s1, s2;
+  ref.m->snapshot(s1);
+  second.m->snapshot(s2);
+  CHECK(contract::same_bits(s1.rows, s2.rows, "snapshot rows"));
+  REQUIRE(s1.rows.size() > 0);
+  // Force = -dU/dr with the tethers' rest lengths (step 301: no decision, topology fixed).
+  const std::int64_t step = 301;
+  forces(*ref.m, ref.a, ref.b, step);
+  const NodeSet fa = ref.a.nodes();
+  double scale = 0;
+  for (std::size_t i = 0; i < fa.size(); ++i)
+    scale = std::max({scale, std::abs(fa.fx[i]), std::abs(fa.fy[i]), std::abs(fa.fz[i])});
+  REQUIRE(scale > 0);
+  const double h = 1e-5;
+  for (std::size_t i = 0; i < ref.a.nodes().size(); ++i)
+    for (int d = 0; d < 3; ++d) {
+      std::vector<double>& x = d == 0   ? ref.a.nodes().x
+                               : d == 1 ? ref.a.nodes().y
+                                        : ref.a.nodes().z;
+      const double x0 = x[i];
+      x[i] = x0 + h;
+      forces(*ref.m, ref.a, ref.b, step);
+      const double ep = ref.m->energy();
+      x[i] = x0 - h;
+      forces(*ref.m, ref.a, ref.b, step);
+      const double em = ref.m->energy();
+      x[i] = x0;
+      const double an = d == 0 ? fa.fx[i] : d == 1 ? fa.fy[i] : fa.fz[i];
+      INFO("capsule node " << i << " axis " << d);
+      CHECK(an == Approx(-(ep - em) / (2 * h)).margin(1e-6 * scale));
+    }
+}
+#endif

@@ -81,8 +81,8 @@ const Schema& BellParams::schema() {
                "the repulsion (eq. 3) acts on bonded pairs too (false: on unbonded pairs only)");
     sc.choice("bond_reference", "paper", {"paper", "tether"},
               "paper: U = kappa/2 (r - l_eq)^2 from birth (eq. 2 as written); tether: born "
-              "unstressed, rest length = length at formation, force, energy and k_r use "
-              "r - r_formed, k_f = k_on (Dembo et al. 1988)");
+              "unstressed, rest length = its length at formation; force, energy and k_r use "
+              "r - r_formed, k_f = k_on");
     sc.integer("max_bonds_per_node", 0, 0, 1000000, "bonds",
                "most bonds per capsule node and per substrate node (0: no limit); competing "
                "formations are granted earliest event time first");
@@ -980,7 +980,7 @@ BellContact BellAdhesion::contact() const {
     max2 = std::max(max2, d2);
     ++m.bonded_nodes;
   }
-  m.radius = std::sqrt(2.0 * sum2 / double(m.bonded_nodes));
+  m.radius_rms = std::sqrt(sum2 / double(m.bonded_nodes));
   m.radius_max = std::sqrt(max2);
   // Tension moment about +y through the centre, stretch of the rear and front bonds.
   for (std::size_t k = 0; k < nb; ++k) {
@@ -1048,7 +1048,7 @@ void BellAdhesion::observe(Observables& out) const {
   out.add("contact_x", "dx", m.cx);
   out.add("contact_y", "dx", m.cy);
   out.add("contact_z", "dx", m.cz);
-  out.add("contact_radius", "dx", m.radius);
+  out.add("contact_radius_rms", "dx", m.radius_rms);
   out.add("contact_radius_max", "dx", m.radius_max);
   out.add("bonded_capsule_nodes", "1", double(m.bonded_nodes));
   out.add("tension_moment_y", "m*dx^2/dt^2", m.tension_moment);

@@ -67,8 +67,23 @@ void register_adhesion_bell(Registry& registry) {
       "integrated hazard (threshold E ~ Exp(1) per bond, break when sum k_r dt >= E: the same "
       "law); random numbers keyed by (seed, stream, step, capsule node, substrate node)\n"
       "kappa_over_kT is not given by the paper; the default 2.1/dx^2 is kappa dx^2/(k_B 298 K) "
-      "in the paper's units. References: Bell, Science 200, 618 (1978); Hammer & Apte, "
-      "Biophys. J. 63, 35 (1992). Page: docs/modules/adhesion_bell.md";
+      "in the paper's units.\n"
+      "Model options (defaults: the paper as written, the vectorised step; any other value runs "
+      "a scalar step):\n"
+      "  bond_reference: paper | tether (born unstressed at its formation length r_f; spring, "
+      "energy and k_r use r - r_f; k_f = k_on)\n"
+      "  max_bonds_per_node: bonds per capsule node and per substrate node (0: no limit; "
+      "granted earliest event time first)\n"
+      "  neighbour_interval, neighbour_skin: candidate pairs searched every N steps within "
+      "r_cut + skin (renewed early when a node moved > skin/2; skin 0: frozen list)\n"
+      "  decision_interval: formation/rupture decided every N steps, w = 1 - exp(-k N dt), "
+      "rupture by the hazard integrated over the N steps\n"
+      "Contact observables: contact_x/y/z (mean substrate anchor), contact_radius_rms, "
+      "contact_radius_max (in-plane distances of the bonded capsule nodes from it), "
+      "tension_moment_y, "
+      "bonds_rear/front, mean_stretch_rear/front.\n"
+      "References: Bell, Science 200, 618 (1978); Dembo et al., Proc. R. Soc. Lond. B 234, 55 "
+      "(1988); Hammer & Apte, Biophys. J. 63, 35 (1992). Page: docs/modules/adhesion_bell.md";
   registry.add_adhesion(std::move(info));
   // Reference fluid: built at run time through the registry's lbm_d3q19 factory, when the
   // registry the benchmark runs from has one, so adhesion_bell does not link the fluid module.

@@ -86,7 +86,7 @@ TEST_CASE("options: schema keys with ranges, defaults are the paper (vectorised 
   }
 }
 
-TEST_CASE("bond_reference tether: born unstressed; force, energy and k_r use r - r_formed") {
+TEST_CASE("bond_reference tether: born unstressed, force, energy and k_r use r - r_formed") {
   for (const BondReference ref : {BondReference::paper, BondReference::tether}) {
     INFO((ref == BondReference::tether ? "tether" : "paper"));
     BellParams p{};
@@ -136,7 +136,7 @@ TEST_CASE("bond_reference tether: born unstressed; force, energy and k_r use r -
   }
 }
 
-TEST_CASE("bond_reference tether: k_f = k_on at any r < r_cut; set_bonds rests bonds now") {
+TEST_CASE("bond_reference tether: k_f = k_on at any r < r_cut, set_bonds rests bonds now") {
   BellParams p{};
   p.bond_reference = BondReference::tether;
   p.k_on = 0.3;
@@ -402,8 +402,8 @@ TEST_CASE("contact observables of a hand-built bond set") {
   CHECK(m.cx == 0.0);
   CHECK(m.cy == 0.0);
   CHECK(m.cz == 0.0);
-  // In-plane distances 1.5, 1, 1, 1: radius sqrt(2 (2.25 + 3)/4), max 1.5.
-  CHECK(m.radius == Approx(std::sqrt(2.625)).epsilon(1e-14));
+  // In-plane distances 1.5, 1, 1, 1: RMS sqrt((2.25 + 3)/4), max 1.5.
+  CHECK(m.radius_rms == Approx(std::sqrt(1.3125)).epsilon(1e-14));
   CHECK(m.radius_max == Approx(1.5).epsilon(1e-14));
   // Moment about +y, (z - cz) T_x - (x - cx) T_z with T = -kappa e d / r: rear bond
   // T = -kappa e0 (-0.5, 0, 2)/r0 gives 2 (0.5 kappa e0/r0) - (-1.5)(-2 kappa e0/r0) =
@@ -422,7 +422,7 @@ TEST_CASE("contact observables of a hand-built bond set") {
     REQUIRE(it != n.end());
     return obs.values()[std::size_t(it - n.begin())];
   };
-  CHECK(at("contact_radius") == m.radius);
+  CHECK(at("contact_radius_rms") == m.radius_rms);
   CHECK(at("contact_radius_max") == m.radius_max);
   CHECK(at("tension_moment_y") == m.tension_moment);
   CHECK(at("mean_stretch_rear") == m.stretch_rear);
@@ -443,7 +443,7 @@ TEST_CASE("contact observables of a hand-built bond set") {
   CHECK(q.bonds == 2);
   CHECK(q.bonded_nodes == 1);
   CHECK(q.cy == 3.0);
-  CHECK(q.radius == 0.0);
+  CHECK(q.radius_rms == 0.0);
   CHECK(q.tension_moment == 0.0);
   CHECK(q.rear + q.front == 0);
   // Tether: the stretch is measured from the rest length.
@@ -469,7 +469,7 @@ TEST_CASE("contact observables of a hand-built bond set") {
   none.bind();
   const BellContact z = none.bell.contact();
   CHECK(z.bonds == 0);
-  CHECK(z.radius == 0.0);
+  CHECK(z.radius_rms == 0.0);
   CHECK(z.tension_moment == 0.0);
 }
 

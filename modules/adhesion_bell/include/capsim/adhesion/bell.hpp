@@ -45,6 +45,18 @@
 //   u_s_over_kappa    [dx^2]     14.4     u_s = 14.4 kappa dx^2
 //   l_s               [dx]       0.75     repulsion length
 //   rupture_buffer    [events]   1000000  capacity of the rupture-event buffer (oldest kept)
+//   cut_at_r_cut, repel_bonded            readings of the paper (see BellParams)
+//   Model options the paper leaves open (defaults: the paper as written, and the vectorised
+//   step; any other value runs the scalar step of src/bell_options.cpp):
+//   bond_reference    paper | tether: a tether is born unstressed, its rest length is its
+//                                         length at formation r_f (per-bond state); spring,
+//                                         energy and k_r use r - r_f, k_f = k_on
+//   max_bonds_per_node [bonds]   0        per capsule node and per substrate node (0: none);
+//                                         formations granted earliest event time first
+//   neighbour_interval [steps]   1        candidate pairs searched every N steps ...
+//   neighbour_skin     [dx]      0        ... within r_cut + skin, renewed early once a node
+//                                         moved > skin/2 (0: frozen list in between)
+//   decision_interval  [steps]   1        formation/rupture at t % N == 0, w = 1 - exp(-k N dt)
 //
 // Scene (YAML):
 // clang-format off
@@ -204,9 +216,8 @@ struct BellContact {
   std::int64_t bonds = 0;        ///< bonds counted
   std::int64_t bonded_nodes = 0; ///< distinct capsule nodes with at least one bond
   double cx = 0, cy = 0, cz = 0; ///< contact centre: mean substrate anchor of the bonds [dx]
-  /// sqrt(2) x the RMS in-plane distance of the bonded capsule nodes from the centre: the
-  /// radius of a uniformly populated disc [dx]; and the largest such distance [dx].
-  double radius = 0, radius_max = 0;
+  /// RMS and largest in-plane distance of the bonded capsule nodes from the centre [dx].
+  double radius_rms = 0, radius_max = 0;
   /// Sum over bonds of ((x_i - c) x T)_y: T the spring force of the bond on capsule node i,
   /// lever arm from the contact centre to x_i [m dx^2/dt^2]; > 0 turns +z into +x (the sense
   /// in which a shear flow along +x over the substrate rolls the capsule).
@@ -232,7 +243,7 @@ public:
   /// bonds, bonds_formed / bonds_broken (since the previous observe() call), their running
   /// totals, pairs_in_range, mean_bond_tension (kappa (r - l_eq), positive when stretched),
   /// mean_bond_length, energy, ruptures_dropped, and the contact observables of contact()
-  /// (contact_x/y/z, contact_radius, contact_radius_max, bonded_capsule_nodes,
+  /// (contact_x/y/z, contact_radius_rms, contact_radius_max, bonded_capsule_nodes,
   /// tension_moment_y, bonds_rear, bonds_front, mean_stretch_rear, mean_stretch_front).
   void observe(Observables& out) const override;
   /// The contact measures of the bonds present now, at the nodes' present positions.
