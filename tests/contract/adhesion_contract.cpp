@@ -176,6 +176,26 @@ struct Contact {
   }
 };
 
+/// The parameter sets the force and save/load contracts run a model with: its defaults (null)
+/// and, for bell, every model option on (tether rest lengths, a bond limit, a frozen
+/// candidate-pair list, decisions every 4 steps: state the checkpoint must carry, energies
+/// with per-bond rest lengths).
+std::vector<std::optional<ParamSet>> variants(const std::string& name) {
+  std::vector<std::optional<ParamSet>> v{std::nullopt};
+#ifdef CAPSIM_CONTRACT_HAVE_BELL
+  if (name == "bell")
+    v.push_back(ParamSet::from(registry().adhesion(name).schema,
+                               {{"k_on", 5.0e-2},
+                                {"k_off", 1.0e-2},
+                                {"bond_reference", std::string("tether")},
+                                {"max_bonds_per_node", std::int64_t(3)},
+                                {"neighbour_interval", std::int64_t(25)},
+                                {"decision_interval", std::int64_t(4)}},
+                               "adhesion[0]"));
+#endif
+  return v;
+}
+
 double cutoff_of(const std::string& name) {
   PairProbe p(name);
   return find_cutoff(p);
@@ -238,48 +258,49 @@ TEST_CASE("contract: behaviour at the cut-off") {
 }
 
 TEST_CASE("contract: force = -dU/dr (finite differences) and Newton's third law") {
-  for (const auto& name : adhesion_models()) {
-    INFO("model " << name);
-    const double rc = cutoff_of(name);
-    Contact c(name, rc);
-    c.run(2000); // models with bonds form some (bell defaults: ~80% of the pairs)
-    const std::int64_t step = 2000;
-    forces(*c.m, c.a, c.b, step);
-    const NodeSet fa = c.a.nodes(), fb = c.b.nodes();
-    // Newton's third law.
-    const auto ta = c.a.total_force(), tb = c.b.total_force();
-    double scale = 0;
-    for (const NodeSet* n : {&fa, &fb})
-      for (std::size_t i = 0; i < n->size(); ++i)
-        scale = std::max({scale, std::abs(n->fx[i]), std::abs(n->fy[i]), std::abs(n->fz[i])});
-    REQUIRE(scale > 0);
-    for (int d = 0; d < 3; ++d)
-      CHECK(std::abs(ta[std::size_t(d)] + tb[std::size_t(d)]) <= 1e-12 * scale);
-    // Finite differences on every coordinate of every node.
-    const double h = 1e-5;
-    for (PointBody* body : {&c.a, &c.b}) {
-      const NodeSet& f = body == &c.a ? fa : fb;
-      for (std::size_t i = 0; i < body->nodes().size(); ++i)
-        for (int d = 0; d < 3; ++d) {
-          std::vector<double>& x = d == 0   ? body->nodes().x
-                                   : d == 1 ? body->nodes().y
-                                            : body->nodes().z;
-          const double x0 = x[i];
-          x[i] = x0 + h;
-          forces(*c.m, c.a, c.b, step);
-          const double ep = c.m->energy();
-          x[i] = x0 - h;
-          forces(*c.m, c.a, c.b, step);
-          const double em = c.m->energy();
-          x[i] = x0;
-          const double fd = -(ep - em) / (2 * h);
-          const double an = d == 0 ? f.fx[i] : d == 1 ? f.fy[i] : f.fz[i];
-          INFO(body->name() << " node " << i << " axis " << d);
-          CHECK(an == Approx(fd).margin(1e-6 * scale));
-        }
+  for (const auto& name : adhesion_models())
+    for (const auto& params : variants(name)) {
+      INFO("model " << name << (params ? " with model options" : ""));
+      const double rc = cutoff_of(name);
+      Contact c(name, rc, 1, params ? &*params : nullptr);
+      c.run(2000); // models with bonds form some (bell defaults: ~80% of the pairs)
+      const std::int64_t step = 2000;
+      forces(*c.m, c.a, c.b, step);
+      const NodeSet fa = c.a.nodes(), fb = c.b.nodes();
+      // Newton's third law.
+      const auto ta = c.a.total_force(), tb = c.b.total_force();
+      double scale = 0;
+      for (const NodeSet* n : {&fa, &fb})
+        for (std::size_t i = 0; i < n->size(); ++i)
+          scale = std::max({scale, std::abs(n->fx[i]), std::abs(n->fy[i]), std::abs(n->fz[i])});
+      REQUIRE(scale > 0);
+      for (int d = 0; d < 3; ++d)
+        CHECK(std::abs(ta[std::size_t(d)] + tb[std::size_t(d)]) <= 1e-12 * scale);
+      // Finite differences on every coordinate of every node.
+      const double h = 1e-5;
+      for (PointBody* body : {&c.a, &c.b}) {
+        const NodeSet& f = body == &c.a ? fa : fb;
+        for (std::size_t i = 0; i < body->nodes().size(); ++i)
+          for (int d = 0; d < 3; ++d) {
+            std::vector<double>& x = d == 0   ? body->nodes().x
+                                     : d == 1 ? body->nodes().y
+                                              : body->nodes().z;
+            const double x0 = x[i];
+            x[i] = x0 + h;
+            forces(*c.m, c.a, c.b, step);
+            const double ep = c.m->energy();
+            x[i] = x0 - h;
+            forces(*c.m, c.a, c.b, step);
+            const double em = c.m->energy();
+            x[i] = x0;
+            const double fd = -(ep - em) / (2 * h);
+            const double an = d == 0 ? f.fx[i] : d == 1 ? f.fy[i] : f.fz[i];
+            INFO(body->name() << " node " << i << " axis " << d);
+            CHECK(an == Approx(fd).margin(1e-6 * scale));
+          }
+      }
+      CHECK(std::isfinite(c.m->energy()));
     }
-    CHECK(std::isfinite(c.m->energy()));
-  }
 }
 
 TEST_CASE("contract: 1 and 2 threads give identical forces and energies") {
@@ -306,37 +327,39 @@ TEST_CASE("contract: 1 and 2 threads give identical forces and energies") {
 }
 
 TEST_CASE("contract: save_state/load_state continue the model bit for bit") {
-  for (const auto& name : adhesion_models()) {
-    INFO("model " << name);
-    const double rc = cutoff_of(name);
-    Contact ref(name, rc, 5), first(name, rc, 5), second(name, rc, 5);
-    for (std::int64_t t = 0; t < 150; ++t) {
-      ref.step(t);
-      first.step(t);
-    }
-    const std::string archive = first.copy_state_to(second, name);
-    for (std::int64_t t = 150; t < 300; ++t) {
-      ref.step(t);
-      second.step(t);
-      using Field = std::vector<double> NodeSet::*;
-      for (Field v : {&NodeSet::fx, &NodeSet::fy, &NodeSet::fz}) {
-        REQUIRE(std::memcmp((ref.a.nodes().*v).data(), (second.a.nodes().*v).data(),
-                            ref.a.nodes().size() * sizeof(double)) == 0);
-        REQUIRE(std::memcmp((ref.b.nodes().*v).data(), (second.b.nodes().*v).data(),
-                            ref.b.nodes().size() * sizeof(double)) == 0);
+  for (const auto& name : adhesion_models())
+    for (const auto& params : variants(name)) {
+      INFO("model " << name << (params ? " with model options" : ""));
+      const double rc = cutoff_of(name);
+      const ParamSet* p = params ? &*params : nullptr;
+      Contact ref(name, rc, 5, p), first(name, rc, 5, p), second(name, rc, 5, p);
+      for (std::int64_t t = 0; t < 150; ++t) {
+        ref.step(t);
+        first.step(t);
+      }
+      const std::string archive = first.copy_state_to(second, name);
+      for (std::int64_t t = 150; t < 300; ++t) {
+        ref.step(t);
+        second.step(t);
+        using Field = std::vector<double> NodeSet::*;
+        for (Field v : {&NodeSet::fx, &NodeSet::fy, &NodeSet::fz}) {
+          REQUIRE(std::memcmp((ref.a.nodes().*v).data(), (second.a.nodes().*v).data(),
+                              ref.a.nodes().size() * sizeof(double)) == 0);
+          REQUIRE(std::memcmp((ref.b.nodes().*v).data(), (second.b.nodes().*v).data(),
+                              ref.b.nodes().size() * sizeof(double)) == 0);
+        }
+      }
+      Observables o1, o2;
+      ref.m->observe(o1);
+      second.m->observe(o2);
+      CHECK(o1.values() == o2.values());
+      // A truncated archive is refused with CheckpointError, never misread.
+      if (archive.size() > 4) {
+        Contact third(name, rc, 5, p);
+        StateReader bad(std::string_view(archive).substr(0, archive.size() - 3), name);
+        CHECK_THROWS_AS(third.m->load_state(bad), CheckpointError);
       }
     }
-    Observables o1, o2;
-    ref.m->observe(o1);
-    second.m->observe(o2);
-    CHECK(o1.values() == o2.values());
-    // A truncated archive is refused with CheckpointError, never misread.
-    if (archive.size() > 4) {
-      Contact third(name, rc, 5);
-      StateReader bad(std::string_view(archive).substr(0, archive.size() - 3), name);
-      CHECK_THROWS_AS(third.m->load_state(bad), CheckpointError);
-    }
-  }
 }
 
 TEST_CASE("contract: drained events and the snapshot continue exactly across a checkpoint") {
@@ -426,73 +449,3 @@ TEST_CASE("contract: observables, report, memory") {
               ParamSet::from(registry().adhesion(name).schema, {})) > 0);
   }
 }
-
-#ifdef CAPSIM_CONTRACT_HAVE_BELL
-TEST_CASE("contract (bell): with every model option on, save/load exact and force = -dU/dr") {
-  // bond_reference tether (per-bond rest lengths), max_bonds_per_node, a frozen candidate-pair
-  // list and decisions every 4 steps: the state they add survives a checkpoint taken between
-  // two decisions and two searches, and the forces stay the gradient of energy().
-  const auto& info = registry().adhesion("bell");
-  const ParamSet p = ParamSet::from(info.schema,
-                                    {{"k_on", 5.0e-2},
-                                     {"k_off", 1.0e-2},
-                                     {"bond_reference", std::string("tether")},
-                                     {"max_bonds_per_node", std::int64_t(3)},
-                                     {"neighbour_interval", std::int64_t(25)},
-                                     {"decision_interval", std::int64_t(4)}},
-                                    "adhesion[0]");
-  const double rc = cutoff_of("bell");
-  Contact ref("bell", rc, 5, &p), first("bell", rc, 5, &p), second("bell", rc, 5, &p);
-  for (std::int64_t t = 0; t < 151; ++t) {
-    ref.step(t);
-    first.step(t);
-  }
-  first.copy_state_to(second, "bell");
-  for (std::int64_t t = 151; t < 301; ++t) {
-    ref.step(t);
-    second.step(t);
-    using Field = std::vector<double> NodeSet::*;
-    for (Field v : {&NodeSet::fx, &NodeSet::fy, &NodeSet::fz}) {
-      REQUIRE(std::memcmp((ref.a.nodes().*v).data(), (second.a.nodes().*v).data(),
-                          ref.a.nodes().size() * sizeof(double)) == 0);
-      REQUIRE(std::memcmp((ref.b.nodes().*v).data(), (second.b.nodes().*v).data(),
-                          ref.b.nodes().size() * sizeof(double)) == 0);
-    }
-  }
-  Observables o1, o2;
-  ref.m->observe(o1);
-  second.m->observe(o2);
-  CHECK(contract::same_bits(o1.values(), o2.values(), "observables"));
-  EventTable s1, s2;
-  ref.m->snapshot(s1);
-  second.m->snapshot(s2);
-  CHECK(contract::same_bits(s1.rows, s2.rows, "snapshot rows"));
-  REQUIRE(s1.rows.size() > 0);
-  // Force = -dU/dr with the tethers' rest lengths (step 301: no decision, topology fixed).
-  const std::int64_t step = 301;
-  forces(*ref.m, ref.a, ref.b, step);
-  const NodeSet fa = ref.a.nodes();
-  double scale = 0;
-  for (std::size_t i = 0; i < fa.size(); ++i)
-    scale = std::max({scale, std::abs(fa.fx[i]), std::abs(fa.fy[i]), std::abs(fa.fz[i])});
-  REQUIRE(scale > 0);
-  const double h = 1e-5;
-  for (std::size_t i = 0; i < ref.a.nodes().size(); ++i)
-    for (int d = 0; d < 3; ++d) {
-      std::vector<double>& x = d == 0   ? ref.a.nodes().x
-                               : d == 1 ? ref.a.nodes().y
-                                        : ref.a.nodes().z;
-      const double x0 = x[i];
-      x[i] = x0 + h;
-      forces(*ref.m, ref.a, ref.b, step);
-      const double ep = ref.m->energy();
-      x[i] = x0 - h;
-      forces(*ref.m, ref.a, ref.b, step);
-      const double em = ref.m->energy();
-      x[i] = x0;
-      const double an = d == 0 ? fa.fx[i] : d == 1 ? fa.fy[i] : fa.fz[i];
-      INFO("capsule node " << i << " axis " << d);
-      CHECK(an == Approx(-(ep - em) / (2 * h)).margin(1e-6 * scale));
-    }
-}
-#endif

@@ -304,6 +304,44 @@ void BellAdhesion::compute_forces(const StepInfo& step) {
 
   // Serial reductions in chunk order (deterministic).
   throw_if_bad(step.step);
+  const StepTotals tot = reduce_chunks();
+  const std::size_t next_total = tot.next_total;
+  const double cx = tot.cx, cy = tot.cy;
+
+  CAPSIM_CHECK(!direct_ || direct_pos_ == next_total,
+               "adhesion 'bell': next bond list out of step");
+  next_a_.resize(next_total); // (direct: already filled; only the size shrinks)
+  next_b_.resize(next_total);
+  next_b_local_.resize(next_total);
+  next_h_.resize(next_total);
+  pending_events_.clear();
+  std::size_t pos = 0;
+  for (std::size_t k = 0; k < chunks_.size(); ++k) {
+    const Chunk& c = chunks_[k];
+    if (!direct_) {
+      const auto nb = std::ptrdiff_t(c.nb), at = std::ptrdiff_t(pos);
+      std::copy(c.next_b.begin(), c.next_b.begin() + nb, next_b_.begin() + at);
+      std::copy(c.next_b_local.begin(), c.next_b_local.begin() + nb, next_b_local_.begin() + at);
+      std::copy(c.next_h.begin(), c.next_h.begin() + nb, next_h_.begin() + at);
+      const std::size_t b = k * chunk_size, e = std::min(a_ids_.size(), b + chunk_size);
+      for (std::size_t ia = b; ia < e; ++ia)
+        for (std::int32_t m = 0; m < next_count_[ia]; ++m)
+          next_a_[pos++] = a_ids_[ia];
+    } else {
+      pos += c.nb;
+    }
+    queue_events(c, cx, cy);
+  }
+  CAPSIM_CHECK(pos == next_total, "adhesion 'bell': next bond list out of step");
+  pending_formed_ = tot.formed;
+  pending_broken_ = tot.broken;
+  pending_ = true;
+}
+
+// The chunks' substrate forces (those not added directly) and sums, in chunk order; sets the
+// step's energy, bond and pair counts and means.
+BellAdhesion::StepTotals BellAdhesion::reduce_chunks() {
+  NodeSet& bn = b_->nodes();
   double energy = 0, tension = 0, length = 0, mx = 0, my = 0;
   std::int64_t bonds = 0, formed = 0, broken = 0, pairs = 0;
   std::size_t next_total = 0;
@@ -333,37 +371,8 @@ void BellAdhesion::compute_forces(const StepInfo& step) {
   pairs_in_range_ = pairs;
   mean_tension_ = bonds > 0 ? tension / double(bonds) : 0.0;
   mean_length_ = bonds > 0 ? length / double(bonds) : 0.0;
-  const double cx = bonds > 0 ? mx / double(bonds) : 0.0;
-  const double cy = bonds > 0 ? my / double(bonds) : 0.0;
-
-  CAPSIM_CHECK(!direct_ || direct_pos_ == next_total,
-               "adhesion 'bell': next bond list out of step");
-  next_a_.resize(next_total); // (direct: already filled; only the size shrinks)
-  next_b_.resize(next_total);
-  next_b_local_.resize(next_total);
-  next_h_.resize(next_total);
-  pending_events_.clear();
-  std::size_t pos = 0;
-  for (std::size_t k = 0; k < chunks_.size(); ++k) {
-    const Chunk& c = chunks_[k];
-    if (!direct_) {
-      const auto nb = std::ptrdiff_t(c.nb), at = std::ptrdiff_t(pos);
-      std::copy(c.next_b.begin(), c.next_b.begin() + nb, next_b_.begin() + at);
-      std::copy(c.next_b_local.begin(), c.next_b_local.begin() + nb, next_b_local_.begin() + at);
-      std::copy(c.next_h.begin(), c.next_h.begin() + nb, next_h_.begin() + at);
-      const std::size_t b = k * chunk_size, e = std::min(a_ids_.size(), b + chunk_size);
-      for (std::size_t ia = b; ia < e; ++ia)
-        for (std::int32_t m = 0; m < next_count_[ia]; ++m)
-          next_a_[pos++] = a_ids_[ia];
-    } else {
-      pos += c.nb;
-    }
-    queue_events(c, cx, cy);
-  }
-  CAPSIM_CHECK(pos == next_total, "adhesion 'bell': next bond list out of step");
-  pending_formed_ = formed;
-  pending_broken_ = broken;
-  pending_ = true;
+  return {formed, broken, next_total, bonds > 0 ? mx / double(bonds) : 0.0,
+          bonds > 0 ? my / double(bonds) : 0.0};
 }
 
 void BellAdhesion::build_cells(std::int64_t step, double cutoff) {

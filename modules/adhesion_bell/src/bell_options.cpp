@@ -102,42 +102,14 @@ void BellAdhesion::compute_forces_options(const StepInfo& step, int threads) {
   if (p.max_bonds_per_node > 0 && decide_) refuse_over_limit();
 
   // Serial pass in chunk order: substrate forces, sums, the next bond list.
-  NodeSet& bn = b_->nodes();
-  double energy = 0, tension = 0, length = 0, mx = 0, my = 0;
-  std::int64_t bonds = 0, formed = 0, broken = 0, pairs = 0;
-  std::size_t next_total = 0;
-  for (const Chunk& c : chunks_) {
-    for (std::size_t k = 0; k < c.nf; ++k) {
-      const auto j = static_cast<std::size_t>(c.f_node[k]);
-      bn.fx[j] += c.f_x[k];
-      bn.fy[j] += c.f_y[k];
-      bn.fz[j] += c.f_z[k];
-    }
-    energy += c.energy;
-    tension += c.tension;
-    length += c.length;
-    mx += c.mid_x;
-    my += c.mid_y;
-    bonds += c.bonds;
-    formed += c.formed;
-    broken += c.broken;
-    pairs += c.pairs;
-    next_total += c.nb;
-  }
-  energy_ = energy;
-  bonds_seen_ = bonds;
-  pairs_in_range_ = pairs;
-  mean_tension_ = bonds > 0 ? tension / double(bonds) : 0.0;
-  mean_length_ = bonds > 0 ? length / double(bonds) : 0.0;
-  const double cx = bonds > 0 ? mx / double(bonds) : 0.0;
-  const double cy = bonds > 0 ? my / double(bonds) : 0.0;
+  const StepTotals tot = reduce_chunks();
 
   const bool tether = p.bond_reference == BondReference::tether;
-  next_a_.resize(next_total);
-  next_b_.resize(next_total);
-  next_b_local_.resize(next_total);
-  next_h_.resize(next_total);
-  next_l0_.resize(tether ? next_total : 0);
+  next_a_.resize(tot.next_total);
+  next_b_.resize(tot.next_total);
+  next_b_local_.resize(tot.next_total);
+  next_h_.resize(tot.next_total);
+  next_l0_.resize(tether ? tot.next_total : 0);
   pending_events_.clear();
   std::size_t pos = 0;
   for (std::size_t k = 0; k < chunks_.size(); ++k) {
@@ -159,15 +131,15 @@ void BellAdhesion::compute_forces_options(const StepInfo& step, int threads) {
         ++pos;
       }
     }
-    queue_events(c, cx, cy);
+    queue_events(c, tot.cx, tot.cy);
   }
   next_a_.resize(pos);
   next_b_.resize(pos);
   next_b_local_.resize(pos);
   next_h_.resize(pos);
   next_l0_.resize(tether ? pos : 0);
-  pending_formed_ = formed - std::int64_t(next_total - pos);
-  pending_broken_ = broken;
+  pending_formed_ = tot.formed - std::int64_t(tot.next_total - pos); // (refused: not formed)
+  pending_broken_ = tot.broken;
   pending_ = true;
 }
 
@@ -261,19 +233,24 @@ void BellAdhesion::process_chunk_options(Chunk& c, std::size_t begin, std::size_
       c.f_z[c.nf] = -gz;
       ++c.nf;
     };
+    // x_i - x_j and its square; false (and the pair recorded for the error) when not finite.
+    double dx = 0, dy = 0, dz = 0, r2 = 0;
+    auto separation = [&](std::int32_t j) {
+      dx = px - bn.x[std::size_t(j)];
+      dy = py - bn.y[std::size_t(j)];
+      dz = pz - bn.z[std::size_t(j)];
+      r2 = dx * dx + dy * dy + dz * dz;
+      if (std::isfinite(r2)) return true;
+      c.bad_a = i;
+      c.bad_b = j;
+      c.bad_value = r2;
+      return false;
+    };
     const std::size_t nb_node = nb;
     // Every bond of i: spring from its rest length, repulsion within r_cut, hazard.
     for (std::size_t k = k0; k < k1; ++k) {
       const std::int32_t j = bond_b_[k];
-      const double dx = px - bn.x[std::size_t(j)], dy = py - bn.y[std::size_t(j)],
-                   dz = pz - bn.z[std::size_t(j)];
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      if (!std::isfinite(r2)) {
-        c.bad_a = i;
-        c.bad_b = j;
-        c.bad_value = r2;
-        continue;
-      }
+      if (!separation(j)) continue;
       const double r = std::sqrt(r2), rest = tether ? bond_l0_[k] : p.l_eq, ext = r - rest;
       double f = -kappa * ext;
       energy += 0.5 * kappa * ext * ext;
@@ -310,15 +287,7 @@ void BellAdhesion::process_chunk_options(Chunk& c, std::size_t begin, std::size_
       const std::int32_t jb = c.nl_jb[q];
       if (slot[jb] == 0) continue;
       const std::int32_t j = b_ids_[std::size_t(jb)];
-      const double dx = px - bn.x[std::size_t(j)], dy = py - bn.y[std::size_t(j)],
-                   dz = pz - bn.z[std::size_t(j)];
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      if (!std::isfinite(r2)) {
-        c.bad_a = i;
-        c.bad_b = j;
-        c.bad_value = r2;
-        continue;
-      }
+      if (!separation(j)) continue;
       if (!(r2 < rc2)) continue;
       ++c.pairs;
       const double r = std::sqrt(r2);

@@ -52,6 +52,15 @@ void register_adhesion_bell(Registry& registry) {
     const double per_node = std::min(b_adh, 3.14159265358979323846 * (rc + 1) * (rc + 1));
     const double pairs = a_adh / 4 * per_node;
     b += pairs * (2 * (3 * 4 + 8) + 16 + 28);
+    // Model options (the scalar step): per bond a rest length in the current and next lists
+    // and a chunk's rest length, event time and flag (8 + 8 + 8 + 8 + 1); the candidate-pair
+    // list, one B local index per pair within r_cut + skin.
+    if (!bp.paper_schedule()) {
+      const double reach = rc + (bp.neighbour_interval > 1 ? bp.neighbour_skin : 0.0);
+      const double listed =
+          a_adh / 4 * std::min(b_adh, 3.14159265358979323846 * (reach + 1) * (reach + 1));
+      b += pairs * 33 + listed * 4;
+    }
     return std::size_t(b);
   };
   info.doc =

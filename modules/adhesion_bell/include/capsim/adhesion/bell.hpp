@@ -367,6 +367,12 @@ private:
   void form_bonds(NodeStep& ns);
   void rebuild_offsets();
   void evaluate_energy_only();
+  struct StepTotals {
+    std::int64_t formed, broken;
+    std::size_t next_total; // entries of the chunks' next bond lists
+    double cx, cy;          // centroid of the midpoints of the step's bonds
+  };
+  StepTotals reduce_chunks();
   void build_cells(std::int64_t step, double cutoff);      // NumericalInstability for a bad node
   void throw_if_bad(std::int64_t step) const;              // a chunk met a non-finite value
   void queue_events(const Chunk& c, double cx, double cy); // relative to the contact centre
