@@ -406,6 +406,14 @@ bool same_events(const std::vector<RuptureEvent>& x, const std::vector<RuptureEv
   return true;
 }
 
+/// The two histories are the same bit for bit: bonds, forces, positions and rupture events.
+void check_same(const History& x, const History& y) {
+  CHECK(x.bonds == y.bonds);
+  CHECK(same_bits(x.forces, y.forces));
+  CHECK(same_bits(x.positions, y.positions));
+  CHECK(same_events(x.ruptures, y.ruptures));
+}
+
 BellParams busy_params() {
   BellParams p{};
   p.k_on = 0.05; // many events per step
@@ -427,11 +435,8 @@ TEST_CASE("1 and 2 OpenMP threads give an identical bond history") {
   }
   CHECK(s1.bell.formed_total() > 1000); // the test exercises many decisions
   CHECK(s1.bell.broken_total() > 1000);
-  CHECK(h1.bonds == h2.bonds);
-  CHECK(same_bits(h1.forces, h2.forces));
-  CHECK(same_bits(h1.positions, h2.positions));
+  check_same(h1, h2);
   CHECK(same_bits(h1.energy, h2.energy));
-  CHECK(same_events(h1.ruptures, h2.ruptures));
   // And the seed matters (the comparison is not vacuous).
   Patch other(p, 4);
   History h3;
@@ -458,10 +463,7 @@ TEST_CASE("1 and 2 threads: identical with substrate subsets and forces already 
     }
     CHECK(s1.bell.formed_total() > 300);
     CHECK(s1.bell.broken_total() > 300);
-    CHECK(h1.bonds == h2.bonds);
-    CHECK(same_bits(h1.forces, h2.forces));
-    CHECK(same_bits(h1.positions, h2.positions));
-    CHECK(same_events(h1.ruptures, h2.ruptures));
+    check_same(h1, h2);
   }
 }
 
@@ -497,10 +499,7 @@ TEST_CASE("a restart from saved bonds and node state continues bit for bit") {
     second.step(t, 2);
     record(second, cont);
   }
-  CHECK(cont.bonds == ref.bonds);
-  CHECK(same_bits(cont.forces, ref.forces));
-  CHECK(same_bits(cont.positions, ref.positions));
-  CHECK(same_events(cont.ruptures, ref.ruptures));
+  check_same(cont, ref);
 }
 
 TEST_CASE("rupture events are relative to the contact centre and buffered with a cap") {
@@ -672,11 +671,8 @@ TEST_CASE("options: 1 and 2 threads identical, no node above max_bonds_per_node"
   CHECK(full > 1000);
   CHECK(s1.bell.formed_total() > 300);
   CHECK(s1.bell.broken_total() > 300);
-  CHECK(h1.bonds == h2.bonds);
-  CHECK(same_bits(h1.forces, h2.forces));
-  CHECK(same_bits(h1.positions, h2.positions));
+  check_same(h1, h2);
   CHECK(same_bits(h1.energy, h2.energy));
-  CHECK(same_events(h1.ruptures, h2.ruptures));
 }
 
 TEST_CASE("options: a restart through save_state/load_state continues bit for bit") {
@@ -711,8 +707,5 @@ TEST_CASE("options: a restart through save_state/load_state continues bit for bi
     second.step(t, 2);
     record(second, cont);
   }
-  CHECK(cont.bonds == ref.bonds);
-  CHECK(same_bits(cont.forces, ref.forces));
-  CHECK(same_bits(cont.positions, ref.positions));
-  CHECK(same_events(cont.ruptures, ref.ruptures));
+  check_same(cont, ref);
 }
