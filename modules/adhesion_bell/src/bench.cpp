@@ -27,10 +27,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <omp.h>
@@ -118,7 +120,30 @@ double d3q19_streaming_seconds(int nx, int ny, int nz, int threads, int steps) {
 struct Args {
   int steps = 1000, threads = 0, patch = 20, sweep_steps = 6000;
   bool sweep = false;
+  std::vector<std::pair<std::string, std::string>> sets; // --set KEY=VALUE (bell keys)
 };
+
+/// The model timed: bell's defaults with the --set values (a bell schema key and a value in
+/// YAML scalar form: integer, real, true/false or a word). Throws ConfigError for a bad one.
+BellParams bench_params(const Args& a) {
+  const Schema& schema = BellParams::schema();
+  ParamSet ps = ParamSet::from(schema, {}, "bench");
+  for (const auto& [key, text] : a.sets) {
+    const ParamSpec* spec = schema.find(key);
+    if (!spec)
+      throw ConfigError("bench." + key, text, "a key of model bell", "", "unknown parameter");
+    ParamValue v = text;
+    char* end = nullptr;
+    if (spec->type == ParamType::Bool && (text == "true" || text == "false"))
+      v = text == "true";
+    else if (spec->type == ParamType::Int && (std::strtoll(text.c_str(), &end, 10), *end == 0))
+      v = std::int64_t(std::strtoll(text.c_str(), nullptr, 10));
+    else if (spec->type == ParamType::Real && (std::strtod(text.c_str(), &end), *end == 0))
+      v = std::strtod(text.c_str(), nullptr);
+    ps.set(*spec, v, "bench");
+  }
+  return BellParams::from(ps);
+}
 
 int parse(const std::vector<std::string>& args, Args& a, std::ostream& out) {
   for (std::size_t k = 0; k < args.size(); ++k) {
@@ -143,12 +168,15 @@ int parse(const std::vector<std::string>& args, Args& a, std::ostream& out) {
       ok = value(a.sweep_steps) && a.sweep_steps > 0;
     else if (s == "--sweep")
       a.sweep = true;
-    else
+    else if (s == "--set" && k + 1 < args.size() && args[k + 1].find('=') != std::string::npos) {
+      const std::string& kv = args[++k];
+      a.sets.emplace_back(kv.substr(0, kv.find('=')), kv.substr(kv.find('=') + 1));
+    } else
       ok = false;
     if (!ok) {
       fmt::print(out,
                  "bench adhesion: bad argument '{}'\nusage: [--steps N] [--threads T] "
-                 "[--patch N (1..40)] [--sweep [--sweep-steps N]]\n",
+                 "[--patch N (1..40)] [--set KEY=VALUE ...] [--sweep [--sweep-steps N]]\n",
                  s);
       return 2;
     }
@@ -187,7 +215,7 @@ double fluid_step_seconds(Fluid& fluid, int threads, int steps) {
 
 int timing(const Args& a, std::ostream& out, const BenchFluidFactory& make_fluid) {
   const int threads = resolve_threads(a.threads);
-  const BellParams params{};
+  const BellParams params = bench_params(a);
   PatchScene scene(a.patch, params.l_eq);
   BellAdhesion bell(params, 1);
   bell.bind(scene.capsule, scene.substrate);
@@ -225,6 +253,9 @@ int timing(const Args& a, std::ostream& out, const BenchFluidFactory& make_fluid
              "nodes (spacing 1 dx) at z = l_eq = {} dx; r_cut = {} dx\n",
              a.patch, a.patch, params.l_eq, params.r_cut());
   fmt::print(out, "  threads: {}   timed steps: {} (median of 5 blocks)\n", threads, int(nsteps));
+  for (const auto& [key, value] : a.sets)
+    fmt::print(out, "  set: {} = {}{}\n", key, value,
+               params.paper_schedule() ? "" : "  (a model option: the scalar step)");
   fmt::print(out, "  mean bonds: {:.0f}   mean candidate pairs (r < r_cut): {:.0f}\n",
              bonds_sum / nsteps, pairs_sum / nsteps);
   fmt::print(out, "  bonds formed / broken in total: {} / {}\n", bell.formed_total(),
@@ -269,7 +300,7 @@ int sweep(const Args& a, std::ostream& out) {
   fmt::print(out, "  {:>13} {:>7} {:>10} {:>10} {:>8}\n", "kappa_over_kT", "pairs", "expected",
              "simulated", "bound%");
   for (double q : values) {
-    BellParams params{};
+    BellParams params = bench_params(a);
     params.kappa_over_kT = q;
     PatchScene scene(a.patch, params.l_eq);
     BellAdhesion bell(params, 1);
@@ -317,7 +348,12 @@ int run_adhesion_benchmark(const std::vector<std::string>& args, std::ostream& o
                            const BenchFluidFactory& fluid) {
   Args a;
   if (const int rc = parse(args, a, out); rc != 0) return rc;
-  return a.sweep ? sweep(a, out) : timing(a, out, fluid);
+  try {
+    return a.sweep ? sweep(a, out) : timing(a, out, fluid);
+  } catch (const ConfigError& e) {
+    fmt::print(out, "bench adhesion: {}\n", e.what());
+    return 2;
+  }
 }
 
 } // namespace capsim::adhesion

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <sstream>
 #include <vector>
 
 using namespace capsim;
@@ -521,4 +522,19 @@ TEST_CASE("options: the list, the rest lengths and used-up hazards survive save/
   }
   CHECK(ref.bell.formed_total() > 3);
   CHECK(ref.bell.broken_total() > 3);
+}
+
+TEST_CASE("bench adhesion --set: times the model with bell parameters, rejects bad ones") {
+  std::ostringstream out;
+  CHECK(run_adhesion_benchmark({"--steps", "5", "--patch", "2", "--threads", "1", "--set",
+                                "decision_interval=3", "--set", "bond_reference=tether"},
+                               out) == 0);
+  CHECK_THAT(out.str(), Catch::Contains("set: decision_interval = 3"));
+  CHECK_THAT(out.str(), Catch::Contains("set: bond_reference = tether"));
+  std::ostringstream bad_key, bad_value, no_value;
+  CHECK(run_adhesion_benchmark({"--set", "nope=1"}, bad_key) == 2);
+  CHECK_THAT(bad_key.str(), Catch::Contains("nope"));
+  CHECK(run_adhesion_benchmark({"--set", "decision_interval=0"}, bad_value) == 2);
+  CHECK_THAT(bad_value.str(), Catch::Contains("decision_interval"));
+  CHECK(run_adhesion_benchmark({"--set", "k_on"}, no_value) == 2);
 }

@@ -445,6 +445,7 @@ private:
 // --- benchmark -----------------------------------------------------------------------------
 /// `capsim bench adhesion` and the executable capsim_bench_adhesion. Arguments:
 ///   --steps N (1000)  --threads T (OpenMP default)  --patch N (20: N x N capsule nodes)
+///   --set KEY=VALUE   a bell parameter (repeatable; e.g. --set decision_interval=10)
 ///   --sweep           table of equilibrium bond count vs kappa_over_kT instead of timing
 ///   --sweep-steps N (6000)
 /// Writes a report to `out`; returns 0, or 2 for bad arguments.
