@@ -23,6 +23,7 @@
 // Scheduler with the observers it wants (output files, a progress line), and (5) reports.
 #include "calibrate_command.hpp"
 #include "scene_report.hpp"
+#include "bench_scene.hpp"
 #include "sweep_command.hpp"
 
 #include <capsim/capsim.hpp>
@@ -604,6 +605,10 @@ int main(int argc, char** argv) {
     // 1. The registry: every module built into this libcapsim. Your own modules go here too.
     capsim::Registry registry;
     capsim::register_builtin_modules(registry);
+    registry.add_benchmark({"scene",
+                            "a scene's ms per step, in all and per phase, against the in-place "
+                            "copy bound of its lattice",
+                            run_scene_benchmark});
     if (a.command == "run") return cmd_run(registry, a);
     if (a.command == "check") return cmd_check(registry, a);
     if (a.command == "modules") return cmd_modules(registry, a);
