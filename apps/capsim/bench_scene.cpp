@@ -62,8 +62,9 @@ int run_scene_benchmark(const capsim::Registry& registry, const std::vector<std:
   app.add_option("--warmup", o.warmup, "steps before the first repetition")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--reps", o.reps, "repetitions (medians are printed)")->check(CLI::PositiveNumber);
-  app.add_option("--threads", o.threads, "OpenMP threads (default: OMP_NUM_THREADS, else the "
-                                         "scene's run.threads)")
+  app.add_option("--threads", o.threads,
+                 "OpenMP threads (default: OMP_NUM_THREADS, else the "
+                 "scene's run.threads)")
       ->check(CLI::Range(1, 1024));
   app.add_flag("--json", o.json, "one JSON object instead of the table");
   try {
@@ -135,9 +136,8 @@ int run_scene_benchmark(const capsim::Registry& registry, const std::vector<std:
     out << fmt::format("# reference: in-place copy of the {}x{}x{} lattice ({} doubles read and "
                        "written per cell, one array, {:.0f} B/cell), same process and threads: "
                        "{:.4f} ms/sweep, {:.1f} GB/s\n",
-                       ext.nx, ext.ny, ext.nz, copy->directions(),
-                       bytes / double(ext.cells()), copy_ms,
-                       bytes / (copy_ms * 1e-3) * 1e-9);
+                       ext.nx, ext.ny, ext.nz, copy->directions(), bytes / double(ext.cells()),
+                       copy_ms, bytes / (copy_ms * 1e-3) * 1e-9);
   else
     out << "# the scene has no fluid: no lattice, no copy bound\n";
   out << "# x_bound: ms/step over the copy bound's ms/sweep\n";

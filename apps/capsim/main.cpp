@@ -21,9 +21,9 @@
 // The program is short on purpose: a driver only (1) fills a Registry with the modules it
 // knows, (2) loads a Scene, (3) builds the System the scene names, (4) hands it to the
 // Scheduler with the observers it wants (output files, a progress line), and (5) reports.
+#include "bench_scene.hpp"
 #include "calibrate_command.hpp"
 #include "scene_report.hpp"
-#include "bench_scene.hpp"
 #include "sweep_command.hpp"
 
 #include <capsim/capsim.hpp>

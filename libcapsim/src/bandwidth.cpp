@@ -67,11 +67,4 @@ double InPlaceCopy::time(int sweeps) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-double InPlaceCopy::checksum() const {
-  double s = 0;
-  for (double v : a_)
-    s += v;
-  return s;
-}
-
 } // namespace capsim

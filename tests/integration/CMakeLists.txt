@@ -25,3 +25,14 @@ if(TARGET capsim::lbm_d3q19)
   capsim_add_test(test_vtk_payload SOURCES test_vtk_payload.cpp LIBS capsim::capsim
     LABELS integration)
 endif()
+# `capsim bench scene`: a fluid-only scene's phases and its ratio to the in-place copy bound,
+# as JSON.
+if(TARGET capsim::lbm_d3q19 AND TARGET capsim_driver)
+  add_test(NAME capsim_bench:scene_json
+    COMMAND $<TARGET_FILE:capsim_driver> bench scene
+      ${PROJECT_SOURCE_DIR}/examples/shear_channel/scene.yaml --steps 3 --reps 2 --warmup 1
+      --threads 1 --json)
+  set_tests_properties(capsim_bench:scene_json PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"lattice\": \\[70, 40, 46\\].*\"fluid_collide_stream\": [0-9.]+.*\"ratio_to_copy_bound\": [0-9.]+"
+    LABELS "integration" TIMEOUT 120)
+endif()

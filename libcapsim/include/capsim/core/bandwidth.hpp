@@ -30,8 +30,8 @@ public:
   std::size_t cells() const { return cells_; }
   int directions() const { return q_; }
   int threads() const { return threads_; }
-  /// Sum of every value (keeps the sweeps observable; for tests).
-  double checksum() const;
+  /// Value of direction k of a cell (for tests).
+  double value(std::size_t cell, int k) const { return a_[std::size_t(k) * cells_ + cell]; }
 
 private:
   std::size_t cells_;
