@@ -21,6 +21,7 @@
 // The program is short on purpose: a driver only (1) fills a Registry with the modules it
 // knows, (2) loads a Scene, (3) builds the System the scene names, (4) hands it to the
 // Scheduler with the observers it wants (output files, a progress line), and (5) reports.
+#include "bench_scene.hpp"
 #include "calibrate_command.hpp"
 #include "scene_report.hpp"
 #include "sweep_command.hpp"
@@ -604,6 +605,10 @@ int main(int argc, char** argv) {
     // 1. The registry: every module built into this libcapsim. Your own modules go here too.
     capsim::Registry registry;
     capsim::register_builtin_modules(registry);
+    registry.add_benchmark({"scene",
+                            "a scene's ms per step, in all and per phase, against the in-place "
+                            "copy bound of its lattice",
+                            run_scene_benchmark});
     if (a.command == "run") return cmd_run(registry, a);
     if (a.command == "check") return cmd_check(registry, a);
     if (a.command == "modules") return cmd_modules(registry, a);
