@@ -144,6 +144,13 @@ struct Cli {
       args.erase(args.begin());
       args.push_back("--help");
     }
+    // `capsim bench NAME ARGS...`: everything after NAME is the benchmark's own, --help too.
+    if (args.size() >= 2 && args[0] == "bench" && !args[1].empty() && args[1][0] != '-') {
+      a.command = "bench";
+      a.name = args[1];
+      a.rest.assign(args.begin() + 2, args.end());
+      return -1;
+    }
     std::reverse(args.begin(), args.end()); // CLI11 takes them last first
     try {
       app.parse(args);

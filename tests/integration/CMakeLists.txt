@@ -36,3 +36,10 @@ if(TARGET capsim::lbm_d3q19 AND TARGET capsim_driver)
     PASS_REGULAR_EXPRESSION "\"lattice\": \\[70, 40, 46\\].*\"fluid_collide_stream\": [0-9.]+.*\"ratio_to_copy_bound\": [0-9.]+"
     LABELS "integration" TIMEOUT 120)
 endif()
+# `capsim bench NAME --help` is the benchmark's own help, not the bench verb's.
+if(TARGET capsim_driver)
+  add_test(NAME capsim_bench:name_help_is_the_benchmarks
+    COMMAND $<TARGET_FILE:capsim_driver> bench scene --help)
+  set_tests_properties(capsim_bench:name_help_is_the_benchmarks PROPERTIES
+    PASS_REGULAR_EXPRESSION "Usage: capsim bench scene" LABELS "integration" TIMEOUT 30)
+endif()
