@@ -4,6 +4,16 @@
 
 namespace capsim {
 
+const char* to_string(BodyMotion m) {
+  switch (m) {
+  case BodyMotion::deformable: return "deformable";
+  case BodyMotion::fixed: return "fixed";
+  case BodyMotion::prescribed: return "prescribed";
+  case BodyMotion::free: return "free";
+  }
+  return "?";
+}
+
 double ElasticBody::kinetic_energy() const {
   const NodeSet& n = nodes_;
   double e = 0;

@@ -18,7 +18,6 @@
 #include <algorithm>
 #include <cstdint>
 #include <initializer_list>
-#include <limits>
 #include <memory>
 #include <numbers>
 #include <ostream>
@@ -78,8 +77,9 @@ public:
   std::string_view model() const override { return "frozen"; }
   std::span<const Surface> surfaces() const override { return surfaces_; }
   std::span<const std::int32_t> adhesive_nodes() const override { return {}; }
-  // never moves: infinite inertia for the coupling's stability guard
-  double node_mass() const override { return std::numeric_limits<double>::infinity(); }
+  // never moves: a fixed rigid body for the coupling's stability guard
+  double node_mass() const override { return 1.0; }
+  BodyMotion motion() const override { return BodyMotion::fixed; }
   void check_stability(double) const override {}
   void advance(const StepInfo&) override {}
   double elastic_energy() const override { return 0.0; }

@@ -109,7 +109,13 @@ void BounceBack::load_state(StateReader& in) {
     body.links = std::size_t(in.get_value<std::uint64_t>("links"));
     double st[7];
     in.get("stability", std::span<double>(st));
-    body.stability = {st[0], std::int64_t(st[1]), st[2], st[3], st[4], st[5], st[6]};
+    CouplingStability& cs = body.stability;
+    cs.alpha_max = st[0], cs.node = std::int64_t(st[1]), cs.mass = st[2], cs.ratio = st[3];
+    cs.limit = st[4], cs.min_mass = st[5], cs.alpha_body = st[6];
+    // the motion kind is the body's own (the same scene), and with it whether a criterion applied
+    cs.motion = body.elastic->motion();
+    cs.checked =
+        cs.alpha_max > 0 && (cs.motion == BodyMotion::deformable || cs.motion == BodyMotion::free);
     std::vector<std::int64_t> cell;
     std::vector<std::int32_t> tri;
     std::vector<std::uint32_t> owner, l1, l2;

@@ -234,9 +234,8 @@ inline ShearResult run_shear(int n, double a, double V = 0.02, std::int64_t step
   LbmD3Q19Params fp;
   fp.nx = fp.ny = fp.nz = n;
   fp.top_wall_velocity = V;
-  // A rigid body's nodes move together: the per-node guard (independent node masses) does not
-  // apply; the whole-body criterion alpha_body dt / M < limit is checked by the caller.
-  Sim s(fp, coupling::BounceBackParams{.average_two_steps = average, .check_stability = false});
+  // A rigid body's nodes move together: the guard judges its rigid motion (motion() free).
+  Sim s(fp, coupling::BounceBackParams{.average_two_steps = average});
   const double zc = 0.5 * (n - 1);
   const double c0 = 0.5 * (n - 1) + 0.013;
   auto* sph = s.add(

@@ -12,7 +12,6 @@
 
 #include <array>
 #include <cmath>
-#include <limits>
 #include <map>
 #include <utility>
 #include <vector>
@@ -162,11 +161,24 @@ public:
   std::string_view model() const override { return "rigid_sphere"; }
   std::span<const Surface> surfaces() const override { return surfaces_; }
   std::span<const std::int32_t> adhesive_nodes() const override { return adhesive_; }
-  // A pinned or prescribed sphere does not respond to forces (infinite inertia); a free one
-  // shares its mass over its nodes.
-  double node_mass() const override {
-    return mode == Mode::free ? mass_ / double(nodes_.size())
-                              : std::numeric_limits<double>::infinity();
+  // Rigid by design: the coupling's guard reads motion() and rigid_inertia(); the node mass is
+  // the mass shared over the nodes.
+  double node_mass() const override { return mass_ / double(nodes_.size()); }
+  BodyMotion motion() const override {
+    return mode == Mode::free         ? BodyMotion::free
+           : mode == Mode::prescribed ? BodyMotion::prescribed
+                                      : BodyMotion::fixed;
+  }
+  RigidInertia rigid_inertia() const override {
+    RigidInertia r;
+    r.mass = mass_;
+    r.inertia[0] = r.inertia[1] = r.inertia[2] = inertia_;
+    r.centre = {c_[0], c_[1], c_[2]};
+    return r;
+  }
+  double kinetic_energy() const override {
+    return 0.5 * mass_ * (V[0] * V[0] + V[1] * V[1] + V[2] * V[2]) +
+           0.5 * inertia_ * (Omega[0] * Omega[0] + Omega[1] * Omega[1] + Omega[2] * Omega[2]);
   }
   void check_stability(double) const override {}
   void advance(const StepInfo& s) override {

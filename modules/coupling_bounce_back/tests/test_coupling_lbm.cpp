@@ -21,8 +21,8 @@ TEST_CASE("momentum of fluid plus a free sphere is conserved in a periodic box")
   fp.nz = 16;
   fp.bottom_wall = fp.top_wall = false;
   for (bool avg : {true, false}) {
-    // rigid body: whole-body criterion checked below instead of the per-node guard
-    Sim s(fp, coupling::BounceBackParams{.average_two_steps = avg, .check_stability = false});
+    // rigid by design: the guard judges the sphere's rigid motion, with or without the average
+    Sim s(fp, coupling::BounceBackParams{.average_two_steps = avg});
     auto* sph = s.add(
         std::make_unique<RigidSphere>("sphere", std::array<double, 3>{9.3, 8.7, 7.6}, 4.2, 3));
     const double vol = 4.0 / 3.0 * std::numbers::pi * 4.2 * 4.2 * 4.2;
@@ -40,6 +40,9 @@ TEST_CASE("momentum of fluid plus a free sphere is conserved in a periodic box")
                                    pz + vol * sph->V[2] + t[2]};
     };
     const auto p0 = total();
+    CHECK(s.cpl->stability(0).checked);
+    CHECK(s.cpl->stability(0).motion == BodyMotion::free);
+    CHECK(s.cpl->stability(0).ratio < s.cpl->stability_limit());
     CHECK(s.cpl->stability(0).alpha_body / vol < s.cpl->stability_limit());
     s.run(400);
     const auto p1 = total();
@@ -54,6 +57,52 @@ TEST_CASE("momentum of fluid plus a free sphere is conserved in a periodic box")
     CHECK(std::abs(s.cpl->mass_drift()) < 1e-5);
     CHECK(std::abs(s.cpl->stats().ledger() / s.cpl->stats().mass_initial - s.cpl->mass_drift()) <
           1e-12);
+  }
+}
+
+// The explicit coupling's guard treats rigid bodies by their motion, not by a node mass: a free
+// rigid sphere is judged by its 6 rigid degrees of freedom (6x6 wall response against its mass
+// and inertia), a fixed or prescribed one is not judged (the fluid's force does not move it),
+// and a too light free one is refused naming the density and the smallest stable mass.
+TEST_CASE("coupling guard: rigid bodies are judged by their rigid motion") {
+  LbmD3Q19Params fp;
+  fp.nx = 16;
+  fp.ny = 14;
+  fp.nz = 14;
+  fp.bottom_wall = fp.top_wall = false;
+  const double a = 4.0, vol = 4.0 / 3.0 * std::numbers::pi * a * a * a;
+  auto make = [&](RigidSphere::Mode mode, double density, double& ratio, bool& checked) {
+    Sim s(fp);
+    auto* sph =
+        s.add(std::make_unique<RigidSphere>("sphere", std::array<double, 3>{7.3, 6.6, 6.8}, a, 3));
+    sph->set_mass(density * vol, 0.4 * density * vol * a * a);
+    sph->mode = mode;
+    sph->place();
+    s.start();
+    ratio = s.cpl->stability(0).ratio;
+    checked = s.cpl->stability(0).checked;
+    // the whole-body criterion is at most the translational one plus the rotational one
+    CHECK(s.cpl->stability(0).ratio >= s.cpl->stability(0).alpha_body / (density * vol) * 0.999);
+  };
+  double ratio = 0;
+  bool checked = false;
+  make(RigidSphere::Mode::free, 1.0, ratio, checked);
+  CHECK(checked);
+  CHECK(ratio > 0);
+  const double limit = 0.9 * 4.0 / 3.0;
+  REQUIRE(ratio < limit);
+  // the same sphere, light enough to be unstable: refused, naming the density
+  const double light = 0.5 * ratio / limit;
+  try {
+    make(RigidSphere::Mode::free, light, ratio, checked);
+    FAIL("a free rigid sphere of density " << light << " was accepted");
+  } catch (const ConfigError& e) {
+    CHECK(e.key_path() == "bodies[0].density");
+  }
+  // fixed and prescribed spheres of the same (tiny) mass: no criterion, no error
+  for (auto mode : {RigidSphere::Mode::pinned, RigidSphere::Mode::prescribed}) {
+    CHECK_NOTHROW(make(mode, 1e-6, ratio, checked));
+    CHECK_FALSE(checked);
   }
 }
 

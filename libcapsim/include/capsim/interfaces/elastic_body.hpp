@@ -10,6 +10,13 @@
 // oriented so that the right-handed normal points into the fluid on that side (outward for a
 // capsule's outer layer, inward -- into the enclosed fluid -- for its inner layer, up for a
 // substrate's top face).
+//
+// Rigid bodies: a body whose nodes move as one rigid object (the rigid_body module, a test
+// sphere) says so through motion() (fixed, prescribed or free; the default, deformable, is a
+// lattice-spring body whose nodes have their own dynamics). Guards that reason about single
+// nodes (the explicit coupling's per-node mass criterion) read motion() and, for a free rigid
+// body, rigid_inertia() (total mass, inertia tensor, centre) instead of node_mass();
+// kinetic_energy() is virtual so that a rigid body reports (1/2) M V^2 + (1/2) Omega.I.Omega.
 #pragma once
 
 #include <capsim/core/units.hpp>
@@ -53,6 +60,22 @@ struct Surface {
   std::size_t face_count() const { return faces.size() / std::size_t(vertices_per_face); }
 };
 
+/// How a body's nodes move (ElasticBody::motion()).
+enum class BodyMotion {
+  deformable, ///< nodes integrated one by one under internal and external forces (default)
+  fixed,      ///< rigid, never moves: forces on it are measured, not acted on
+  prescribed, ///< rigid, moves with a given velocity and angular velocity: forces do not act
+  free,       ///< rigid, translation and rotation integrated from the total force and torque
+};
+const char* to_string(BodyMotion m);
+
+/// Mass properties of a rigid body (ElasticBody::rigid_inertia()).
+struct RigidInertia {
+  double mass = 0;                        ///< total mass M [m]
+  double inertia[6] = {0, 0, 0, 0, 0, 0}; ///< tensor about the centre, xx yy zz xy xz yz [m dx^2]
+  Vec3 centre{0, 0, 0};                   ///< centre of mass [dx]
+};
+
 class ElasticBody {
 public:
   explicit ElasticBody(std::string name) : name_(std::move(name)) {}
@@ -68,8 +91,14 @@ public:
   virtual std::span<const Surface> surfaces() const = 0;
   /// Nodes of the layer that adhesion acts on (capsule: outer layer; substrate: configurable).
   virtual std::span<const std::int32_t> adhesive_nodes() const = 0;
-  /// Mass of one node [m]; the paper's M = 1.
+  /// Mass of one node [m]; the paper's M = 1. A rigid body returns its total mass over its
+  /// node count (finite: a rigid body's guard reads motion() and rigid_inertia() instead).
   virtual double node_mass() const = 0;
+  /// How the nodes move; deformable unless the body is rigid.
+  virtual BodyMotion motion() const { return BodyMotion::deformable; }
+  bool rigid() const { return motion() != BodyMotion::deformable; }
+  /// Total mass, inertia tensor and centre of a rigid body (zeros for a deformable one).
+  virtual RigidInertia rigid_inertia() const { return {}; }
 
   /// Before a run: throws ConfigError (naming the parameter, the largest stable value or the
   /// sub-cycling that would be stable) if the time step would make the integrator unstable.
@@ -78,7 +107,9 @@ public:
   virtual void advance(const StepInfo& step) = 0;
 
   virtual double elastic_energy() const = 0;
-  double kinetic_energy() const;
+  /// Kinetic energy [m dx^2/dt^2]: (1/2) node_mass() sum |v_i|^2 unless the body overrides it
+  /// (a rigid body: (1/2) M V^2 + (1/2) Omega.I.Omega).
+  virtual double kinetic_energy() const;
   /// Scans positions and velocities for NaN/Inf; returns the first bad node or -1.
   std::int64_t find_non_finite() const;
 

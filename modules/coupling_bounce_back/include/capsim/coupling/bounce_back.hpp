@@ -172,15 +172,25 @@ Schema bounce_back_schema();
 
 /// Explicit-coupling stability estimate of one body (first geometry update; see
 /// docs/modules/coupling_bounce_back.md, "Stability of the explicit coupling").
+/// A deformable body is judged node by node (alpha_max against the node mass); a free rigid
+/// body as a whole (its 6 rigid degrees of freedom against its mass and inertia); a fixed or
+/// prescribed rigid body is not judged (forces do not move it: `checked` is false).
 struct CouplingStability {
+  BodyMotion motion = BodyMotion::deformable; ///< what the body said (ElasticBody::motion())
+  bool checked = false;   ///< a criterion applies (deformable with free nodes, or free rigid)
   double alpha_max = 0;   ///< max over free nodes of the largest eigenvalue of A_i [m/dt]
   std::int64_t node = -1; ///< the node where it occurs
-  double mass = 0;        ///< the body's node mass [m]
-  double ratio = 0;       ///< alpha_max * dt / mass
-  double limit = 0;       ///< stable bound of the ratio (with the safety margin)
-  double min_mass = 0;    ///< smallest stable node mass alpha_max * dt / limit [m]
+  /// Deformable: the node mass [m]; free rigid: the total mass M [m].
+  double mass = 0;
+  /// Deformable: alpha_max * dt / mass. Free rigid: lambda_rigid * dt, lambda_rigid the
+  /// largest generalised eigenvalue of C x = lambda diag(M, M, M, I) x, C = sum_i J_i^T A_i
+  /// J_i the wall response of the rigid motion (V, Omega), J_i u = V + Omega x r_i.
+  double ratio = 0;
+  double limit = 0;    ///< stable bound of the ratio (with the safety margin)
+  double min_mass = 0; ///< smallest stable node mass (rigid: total mass at the same shape) [m]
   /// Largest eigenvalue of sum_i A_i over the body: the coefficient of a rigid translation
-  /// (the criterion of a rigid body of total mass M is alpha_body * dt / M < limit) [m/dt].
+  /// (a rigid translation of total mass M alone is stable for alpha_body * dt / M < limit)
+  /// [m/dt].
   double alpha_body = 0;
 };
 
