@@ -17,6 +17,7 @@ set(CAPSIM_CORE_SOURCES
   src/vtk.cpp
   src/output.cpp
   src/sweep.cpp
+  src/solid/applied_load.cpp
 )
 configure_file(version.hpp.in ${CMAKE_BINARY_DIR}/generated/include/capsim/core/version.hpp @ONLY)
 add_library(capsim_core ${CAPSIM_CORE_SOURCES})

@@ -205,7 +205,8 @@ void Scheduler::step() {
   for (auto& a : sys_.adhesion)
     a->compute_forces(info);
   lap(Phase::adhesion_forces);
-  // 6. solid_advance: every body integrates one fluid step with the forces held fixed
+  // 6. solid_advance: every body adds its prescribed load and integrates one fluid step with
+  //    the forces held fixed
   for (auto* b : body_ptrs_)
     b->advance(info);
   lap(Phase::solid_advance);

@@ -200,6 +200,7 @@ Schema lsm_shell_schema() {
   s.real("internal_damping", 0.0, 0.0, 1e6, "m/dt",
          "damping of the velocity relative to the shell's rigid motion: force "
          "-gamma_int*(v - V - Omega x r) (0: none); no drag on translation or rotation");
+  solid::add_applied_load_schema(s);
   return s;
 }
 
@@ -216,6 +217,7 @@ ShellParams lsm_shell_params(const ParamSet& p, const std::string& path) {
   r.integrator.substeps = static_cast<int>(p.integer("substeps"));
   r.integrator.damping = p.real("damping");
   r.integrator.internal_damping = p.real("internal_damping");
+  r.load = solid::applied_load_params(p);
   const double inner = r.radius - (r.layers - 1) * r.layer_spacing;
   if (inner <= 0.0) {
     // Named after the section the user wrote (the values know it when the caller does not),
@@ -316,6 +318,17 @@ LsmShell::LsmShell(std::string name, const ShellParams& p, std::string key_path)
 
 void LsmShell::set_integrator(const solid::Settings& s) {
   change_integrator(p_.integrator, s, net_.gershgorin());
+}
+
+void LsmShell::advance(const StepInfo& step) {
+  if (p_.load.active()) {
+    const double f = p_.load.factor(step.step);
+    if (f != 0.0)
+      solid::distribute_load(nodes_,
+                             {f * p_.load.force[0], f * p_.load.force[1], f * p_.load.force[2]},
+                             {f * p_.load.torque[0], f * p_.load.torque[1], f * p_.load.torque[2]});
+  }
+  SpringBody::advance(step);
 }
 
 double LsmShell::elastic_energy() const {

@@ -1,5 +1,5 @@
 capsim_add_test(test_lsm_shell
-  SOURCES test_lsm_shell.cpp
+  SOURCES test_lsm_shell.cpp test_lsm_shell_load.cpp
   LIBS capsim::lsm_shell
   LABELS unit validation)
 capsim_add_test(test_lsm_shell_long

@@ -19,6 +19,12 @@
 // table generated from it. Cross-check beyond the ranges: the innermost layer's radius
 // radius - (layers - 1) * layer_spacing must be positive.
 //
+// Prescribed load (capsim/solid/applied_load.hpp): keys load_force, load_torque, load_start,
+// load_ramp_steps, load_hold_steps; a force F and a torque T about the centre of mass,
+// distributed as the minimum-norm node force set f_i = F/N + (J^-1 T) x r_i over the N nodes
+// (sum f_i = F, sum r_i x f_i = T, no net force from the torque part), added to the external
+// forces at the start of advance() (phase 6 of docs/timestep.md).
+//
 // Surfaces: "outer" (layer 0, normals outward) and "inner" (last layer, normals into the
 // enclosed fluid); adhesive_nodes() = the outer layer. Observables: com_{x,y,z}, vcom_{x,y,z},
 // omega_{x,y,z} (angular velocity, I^-1 L about the centre of mass), r_mean (mean distance of
@@ -34,6 +40,7 @@
 
 #include <capsim/core/params.hpp>
 #include <capsim/interfaces/elastic_body.hpp>
+#include <capsim/solid/applied_load.hpp>
 #include <capsim/solid/integrator.hpp>
 #include <capsim/solid/spring_body.hpp>
 
@@ -100,6 +107,7 @@ struct ShellParams {
   int subdivisions = 3;
   double k = 1.0e-4;
   solid::Settings integrator{};
+  solid::AppliedLoad load{}; ///< prescribed external force and torque (none by default)
 };
 
 /// The schema of lsm_shell (keys, types, defaults, ranges, units, docs).
@@ -118,6 +126,8 @@ public:
   std::span<const Surface> surfaces() const override { return surfaces_; }
   std::span<const std::int32_t> adhesive_nodes() const override { return adhesive_; }
   double elastic_energy() const override;
+  /// Adds the prescribed load of this step (if any) to the external forces, then integrates.
+  void advance(const StepInfo& step) override;
   void report(GroupReport& report, const Units& units) const override;
   void observe(Observables& out) const override;
   std::size_t memory_bytes() const override;
