@@ -18,6 +18,7 @@ set(CAPSIM_CORE_SOURCES
   src/output.cpp
   src/sweep.cpp
   src/solid/applied_load.cpp
+  src/solid/icosphere.cpp
 )
 configure_file(version.hpp.in ${CMAKE_BINARY_DIR}/generated/include/capsim/core/version.hpp @ONLY)
 add_library(capsim_core ${CAPSIM_CORE_SOURCES})

@@ -9,10 +9,10 @@
 #include <capsim/core/error.hpp>
 #include <capsim/interfaces/elastic_body.hpp>
 #include <capsim/interfaces/fluid.hpp>
+#include <capsim/solid/icosphere.hpp>
 
 #include <array>
 #include <cmath>
-#include <map>
 #include <utility>
 #include <vector>
 
@@ -75,52 +75,13 @@ private:
   std::vector<double> rho_, u_;
 };
 
-/// Unit icosphere subdivided `level` times, faces counter-clockwise seen from outside.
+/// Unit icosphere subdivided `level` times, faces counter-clockwise seen from outside (the
+/// core's generator, capsim/solid/icosphere.hpp).
 inline void icosphere(int level, std::vector<std::array<double, 3>>& v,
                       std::vector<std::array<std::int32_t, 3>>& f) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
-       {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
-  f = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-       {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-       {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
-  auto norm = [](std::array<double, 3>& a) {
-    const double n = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-    for (double& c : a)
-      c /= n;
-  };
-  for (auto& a : v)
-    norm(a);
-  for (int l = 0; l < level; ++l) {
-    std::map<std::pair<int, int>, int> mid;
-    auto m = [&](int a, int b) {
-      auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      std::array<double, 3> p{};
-      for (int c = 0; c < 3; ++c)
-        p[c] = v[a][c] + v[b][c];
-      norm(p);
-      v.push_back(p);
-      return mid[key] = int(v.size()) - 1;
-    };
-    std::vector<std::array<std::int32_t, 3>> g;
-    for (auto& x : f) {
-      const int ab = m(x[0], x[1]), bc = m(x[1], x[2]), ca = m(x[2], x[0]);
-      g.push_back({x[0], ab, ca});
-      g.push_back({x[1], bc, ab});
-      g.push_back({x[2], ca, bc});
-      g.push_back({ab, bc, ca});
-    }
-    f = std::move(g);
-  }
-  for (auto& x : f) { // orient outward
-    const auto &a = v[x[0]], &b = v[x[1]], &c = v[x[2]];
-    const double u0 = b[0] - a[0], u1 = b[1] - a[1], u2 = b[2] - a[2];
-    const double w0 = c[0] - a[0], w1 = c[1] - a[1], w2 = c[2] - a[2];
-    const double n0 = u1 * w2 - u2 * w1, n1 = u2 * w0 - u0 * w2, n2 = u0 * w1 - u1 * w0;
-    if (n0 * a[0] + n1 * a[1] + n2 * a[2] < 0) std::swap(x[1], x[2]);
-  }
+  solid::Icosphere s = solid::make_icosphere(level);
+  v = std::move(s.vertices);
+  f = std::move(s.faces);
 }
 
 /// Rigid triangulated sphere. mode: pinned (never moves), prescribed (moves with V, Omega),

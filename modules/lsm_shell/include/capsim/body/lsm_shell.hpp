@@ -41,6 +41,7 @@
 #include <capsim/core/params.hpp>
 #include <capsim/interfaces/elastic_body.hpp>
 #include <capsim/solid/applied_load.hpp>
+#include <capsim/solid/icosphere.hpp>
 #include <capsim/solid/integrator.hpp>
 #include <capsim/solid/spring_body.hpp>
 
@@ -57,14 +58,9 @@ class Registry;
 
 namespace capsim::body {
 
-/// A subdivided icosahedron on the unit sphere.
-struct Icosphere {
-  std::vector<Vec3> vertices;
-  std::vector<std::array<std::int32_t, 3>> faces; ///< counter-clockwise seen from outside
-  std::vector<std::array<std::int32_t, 2>> edges; ///< each once, a < b
-};
-/// Subdivides a regular icosahedron `level` times, projecting new vertices onto the sphere.
-Icosphere make_icosphere(int level);
+/// The icosphere generator lives in the core (capsim/solid/icosphere.hpp), shared with rigid_body.
+using solid::Icosphere;
+using solid::make_icosphere;
 
 /// A generic harmonic spring network stored both as a spring list (energy) and as a CSR
 /// adjacency (race-free gather of forces: every node sums its own springs, so threads never
