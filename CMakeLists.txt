@@ -34,10 +34,10 @@ add_subdirectory(libcapsim)
 capsim_module_option(LBM_D3Q19 lbm_d3q19 "D3Q19 BGK lattice Boltzmann fluid")
 capsim_module_option(LSM_SHELL lsm_shell "Capsule shell: triangulated lattice-spring layers")
 capsim_module_option(LSM_SUBSTRATE lsm_substrate "Compliant substrate: cubic lattice-spring solid")
-capsim_module_option(RIGID_BODY rigid_body "Rigid particle or obstacle: fixed, prescribed or free motion")
 capsim_module_option(ADHESION_BELL adhesion_bell "Stochastic Bell-model bonds with repulsion")
 capsim_module_option(ADHESION_MORSE adhesion_morse "Morse-potential adhesion")
 capsim_module_option(COUPLING_BOUNCE_BACK coupling_bounce_back "Moving linked bounce-back fluid-structure coupling")
+capsim_module_option(RIGID_BODY rigid_body "Rigid particle or obstacle: fixed, prescribed or free motion")
 
 # Shared adhesion machinery (capsim::adhesion_common, not a module): built when any adhesion_*
 # module is on, before the modules that use it.

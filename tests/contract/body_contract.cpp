@@ -12,6 +12,12 @@
 //  7. save_state/load_state at step 37: the restored body continues bit for bit (nodes,
 //     energies, observables); a truncated archive is refused with CheckpointError;
 //  8. NaN in a node is found by find_non_finite; observables, report, memory.
+// Rigid bodies (motion() not deformable) have no internal forces and no springs: cases 3, 4
+// and 6 check instead that advance() keeps the surface rigid (pairwise node distances of the
+// built body), that a free body's momentum and angular momentum change by the impulse of the
+// external node forces (M dV = dt sum f_i, dL = dt sum r_i x f_i) and a fixed or prescribed
+// one's motion does not depend on them, that the kinetic energy is (1/2) M V^2 +
+// (1/2) Omega.I.Omega with the node velocities V + Omega x r, and that no time step is refused.
 // The internal force is read through the interface: one advance() of length h from rest with
 // no external force gives v = h F/M up to O((h omega)^2) (h = 1e-5: ~1e-12 relative); the
 // body's state is saved before and restored after, through save_state/load_state. Every
@@ -19,6 +25,8 @@
 #include "contract.hpp"
 
 #include <catch2/catch.hpp>
+
+#include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
@@ -121,6 +129,47 @@ double total_energy(const ElasticBody& b) {
   return b.elastic_energy() + b.kinetic_energy();
 }
 
+/// Largest change of a pairwise node distance (node 0 and every k-th node against all).
+double rigidity_error(const NodeSet& a, const NodeSet& b) {
+  double worst = 0;
+  const std::size_t step = std::max<std::size_t>(1, a.size() / 16);
+  for (std::size_t i = 0; i < a.size(); i += step)
+    for (std::size_t j = 0; j < a.size(); ++j) {
+      const double da = std::hypot(a.x[i] - a.x[j], a.y[i] - a.y[j], a.z[i] - a.z[j]);
+      const double db = std::hypot(b.x[i] - b.x[j], b.y[i] - b.y[j], b.z[i] - b.z[j]);
+      worst = std::max(worst, std::abs(da - db));
+    }
+  return worst;
+}
+
+/// Velocity V and angular velocity Omega of rigid node velocities v_i = V + Omega x (x_i - X)
+/// about the rigid_inertia() centre X, by least squares over the nodes; `residual`: the largest
+/// deviation of a node velocity from that rigid field.
+void rigid_fit(const ElasticBody& b, double V[3], double W[3], double& residual) {
+  const NodeSet& n = b.nodes();
+  const RigidInertia in = b.rigid_inertia();
+  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> r = Eigen::Matrix<double, 6, 1>::Zero();
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const double x = n.x[i] - in.centre[0], y = n.y[i] - in.centre[1], z = n.z[i] - in.centre[2];
+    Eigen::Matrix<double, 3, 6> J;
+    J << 1, 0, 0, 0, z, -y, 0, 1, 0, -z, 0, x, 0, 0, 1, y, -x, 0;
+    A += J.transpose() * J;
+    r += J.transpose() * Eigen::Vector3d(n.vx[i], n.vy[i], n.vz[i]);
+  }
+  const Eigen::Matrix<double, 6, 1> q = A.ldlt().solve(r);
+  residual = 0;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const double x = n.x[i] - in.centre[0], y = n.y[i] - in.centre[1], z = n.z[i] - in.centre[2];
+    const double u[3] = {q[0] + q[4] * z - q[5] * y, q[1] + q[5] * x - q[3] * z,
+                         q[2] + q[3] * y - q[4] * x};
+    residual = std::max(
+        {residual, std::abs(u[0] - n.vx[i]), std::abs(u[1] - n.vy[i]), std::abs(u[2] - n.vz[i])});
+  }
+  for (int a = 0; a < 3; ++a)
+    V[a] = q[a], W[a] = q[3 + a];
+}
+
 } // namespace
 
 TEST_CASE("body contract: schema documented, defaults valid, bad parameters rejected") {
@@ -171,6 +220,17 @@ TEST_CASE("body contract: rigid motions give no internal force and keep the ener
     INFO("body " << name);
     auto sys = contract::build_body(name);
     ElasticBody& b = body_of(*sys);
+    if (b.rigid()) {
+      // No internal energy; advance() puts every node back on the rigid surface.
+      CHECK(b.elastic_energy() == 0.0);
+      const NodeSet built = b.nodes();
+      free_and_deform(b);
+      CHECK(rigidity_error(built, b.nodes()) > 1e-3);
+      b.nodes().clear_forces();
+      b.advance(StepInfo{0, 1.0, 1});
+      CHECK(rigidity_error(built, b.nodes()) <= 1e-12);
+      continue;
+    }
     std::fill(b.nodes().fixed.begin(), b.nodes().fixed.end(), 0);
     reload(b);
     const RigidMotion rm;
@@ -209,6 +269,66 @@ TEST_CASE("body contract: internal force = -dU/dx, and it has no net force or to
     INFO("body " << name);
     auto sys = contract::build_body(name);
     ElasticBody& b = body_of(*sys);
+    if (b.rigid()) {
+      // Newton's laws for the whole body: the impulse of the node forces over one step.
+      NodeSet& n = b.nodes();
+      const RigidInertia in0 = b.rigid_inertia();
+      double V0[3], W0[3], res = 0;
+      rigid_fit(b, V0, W0, res);
+      CHECK(res <= 1e-12);
+      CHECK(b.kinetic_energy() > 0); // the suite's instance moves
+      double I0[3][3] = {{in0.inertia[0], in0.inertia[3], in0.inertia[4]},
+                         {in0.inertia[3], in0.inertia[1], in0.inertia[5]},
+                         {in0.inertia[4], in0.inertia[5], in0.inertia[2]}};
+      double ke = 0.5 * in0.mass * (V0[0] * V0[0] + V0[1] * V0[1] + V0[2] * V0[2]);
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          ke += 0.5 * W0[i] * I0[i][j] * W0[j];
+      CHECK(b.kinetic_energy() == Approx(ke).epsilon(1e-10));
+      double F[3] = {0, 0, 0}, T[3] = {0, 0, 0}, L0[3] = {0, 0, 0};
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          L0[i] += I0[i][j] * W0[j];
+      n.clear_forces();
+      for (std::size_t i = 0; i < n.size(); ++i) {
+        n.fx[i] = 1e-4 * double(i % 3) - 1e-4, n.fy[i] = 2e-5, n.fz[i] = -3e-5 * double(i % 2);
+        const double r[3] = {n.x[i] - in0.centre[0], n.y[i] - in0.centre[1],
+                             n.z[i] - in0.centre[2]};
+        F[0] += n.fx[i], F[1] += n.fy[i], F[2] += n.fz[i];
+        T[0] += r[1] * n.fz[i] - r[2] * n.fy[i];
+        T[1] += r[2] * n.fx[i] - r[0] * n.fz[i];
+        T[2] += r[0] * n.fy[i] - r[1] * n.fx[i];
+      }
+      const double h = 0.5;
+      b.advance(StepInfo{0, h, 1});
+      double V1[3], W1[3];
+      rigid_fit(b, V1, W1, res);
+      CHECK(res <= 1e-12);
+      const RigidInertia in1 = b.rigid_inertia();
+      CHECK(in1.mass == in0.mass);
+      const double I1[3][3] = {{in1.inertia[0], in1.inertia[3], in1.inertia[4]},
+                               {in1.inertia[3], in1.inertia[1], in1.inertia[5]},
+                               {in1.inertia[4], in1.inertia[5], in1.inertia[2]}};
+      for (int a = 0; a < 3; ++a) {
+        double L1 = 0;
+        for (int j = 0; j < 3; ++j)
+          L1 += I1[a][j] * W1[j];
+        if (b.motion() == BodyMotion::free) {
+          CHECK(in0.mass * (V1[a] - V0[a]) == Approx(h * F[a]).epsilon(1e-9).margin(1e-15));
+          CHECK(L1 - L0[a] == Approx(h * T[a]).epsilon(1e-8).margin(1e-14));
+        }
+      }
+      if (b.motion() != BodyMotion::free) {
+        // The same step without the forces: the same motion.
+        auto other = contract::build_body(name);
+        ElasticBody& o = body_of(*other);
+        o.nodes().clear_forces();
+        o.advance(StepInfo{0, h, 1});
+        CHECK(contract::same_bits(o.nodes().vx, b.nodes().vx, "vx with and without forces"));
+        CHECK(contract::same_bits(o.nodes().x, b.nodes().x, "x with and without forces"));
+      }
+      continue;
+    }
     free_and_deform(b);
     const Forces f = internal_forces(b);
     const double scale = f.max_abs();
@@ -261,6 +381,19 @@ TEST_CASE("body contract: the stability guard refuses a time step, and what it a
     auto sys = contract::build_body(name);
     ElasticBody& b = body_of(*sys);
     CHECK_NOTHROW(b.check_stability(1.0)); // the suite's small instance runs at dt = 1
+    if (b.rigid()) {
+      // No springs: no time step to refuse (the coupling's guard judges its rigid motion);
+      // large steps keep the body rigid and finite.
+      CHECK_NOTHROW(b.check_stability(1e6));
+      const NodeSet built = b.nodes();
+      for (std::int64_t t = 0; t < 300; ++t) {
+        b.nodes().clear_forces();
+        b.advance(StepInfo{t, 10.0, 1});
+      }
+      CHECK(b.find_non_finite() == -1);
+      CHECK(rigidity_error(built, b.nodes()) <= 1e-9);
+      continue;
+    }
     double ok = 1.0, refused = 0;
     for (double dt = 2.0; dt < 1e12 && refused == 0; dt *= 2) {
       try {

@@ -101,6 +101,9 @@ Suite builtin_fixture() {
       {"lsm_shell", "center: [0, 0, 0], radius: 3.0, layers: 2, layer_spacing: 1.0, "
                     "subdivisions: 1, k: 1.0e-3"},
       {"lsm_substrate", "nx: 4, ny: 3, nz: 3, k: 1.0e-3"},
+      {"rigid_body", "shape: ellipsoid, center: [0.5, -0.25, 0.125], semi_axes: [3.0, 2.0, 1.5], "
+                     "subdivisions: 1, motion: free, velocity: [1.0e-3, 0, 0], "
+                     "angular_velocity: [0, 2.0e-3, 1.0e-3]"},
       {"bell", "k_on: 5.0e-2, k_off: 1.0e-2"},
   };
   // Left empty in a build without lbm_d3q19 or lsm_shell (the coupling cases say so).
