@@ -13,6 +13,13 @@ if(TARGET capsim::lbm_d3q19)
                          PROPERTIES LABELS "example" TIMEOUT 300)
   endif()
 endif()
+if(TARGET capsim::lbm_d3q19 AND TARGET capsim::rigid_body AND TARGET capsim::coupling_bounce_back
+   AND CAPSIM_BUILD_TESTS)
+  add_test(NAME example:rigid_sphere_run
+           COMMAND capsim_driver run ${CMAKE_CURRENT_SOURCE_DIR}/rigid_sphere/scene.yaml --steps 20
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/rigid-sphere-out --overwrite --quiet)
+  set_tests_properties(example:rigid_sphere_run PROPERTIES LABELS "example" TIMEOUT 300)
+endif()
 if(TARGET capsim::lsm_shell AND TARGET capsim::lsm_substrate AND TARGET capsim::adhesion_bell
    AND TARGET capsim::adhesion_morse)
   add_subdirectory(pull_off)
