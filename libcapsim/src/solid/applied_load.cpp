@@ -4,6 +4,8 @@
 
 #include <capsim/core/error.hpp>
 
+#include <Eigen/Dense>
+
 #include <cmath>
 
 namespace capsim::solid {
@@ -74,16 +76,13 @@ void distribute_load(NodeSet& n, const Vec3& F, const Vec3& T) {
       jxz -= rx * rz;
       jyz -= ry * rz;
     }
-    const double c00 = jyy * jzz - jyz * jyz, c01 = jxz * jyz - jxy * jzz,
-                 c02 = jxy * jyz - jxz * jyy, c11 = jxx * jzz - jxz * jxz,
-                 c12 = jxy * jxz - jxx * jyz, c22 = jxx * jyy - jxy * jxy;
-    const double det = jxx * c00 + jxy * c01 + jxz * c02;
-    const double tr = (jxx + jyy + jzz) / 3.0;
-    CAPSIM_CHECK(det > 1e-12 * tr * tr * tr,
+    Eigen::Matrix3d J;
+    J << jxx, jxy, jxz, jxy, jyy, jyz, jxz, jyz, jzz;
+    const double tr = J.trace() / 3.0;
+    CAPSIM_CHECK(J.determinant() > 1e-12 * tr * tr * tr,
                  "applied load: a torque needs free nodes that are not all on one line");
-    mx = (c00 * T[0] + c01 * T[1] + c02 * T[2]) / det;
-    my = (c01 * T[0] + c11 * T[1] + c12 * T[2]) / det;
-    mz = (c02 * T[0] + c12 * T[1] + c22 * T[2]) / det;
+    const Eigen::Vector3d mu = J.ldlt().solve(Eigen::Vector3d(T[0], T[1], T[2]));
+    mx = mu[0], my = mu[1], mz = mu[2];
   }
   const double fx = F[0] / cnt, fy = F[1] / cnt, fz = F[2] / cnt;
   for (std::size_t i = 0; i < N; ++i) {

@@ -354,8 +354,8 @@ void RigidBody::advance(const StepInfo& step) {
   T_ = {T[0], T[1], T[2]};
   const double dt = step.dt;
   switch (p_.motion) {
-  case BodyMotion::deformable: // (not a rigid_body motion)
-  case BodyMotion::fixed: return;
+  case BodyMotion::deformable:   // (not a rigid_body motion)
+  case BodyMotion::fixed: break; // (nodes re-placed: the rigid shape is restored)
   case BodyMotion::prescribed: {
     const double t0 = double(step.step) * dt, t1 = t0 + dt;
     // exact integrals of V(t) and Omega(t) over [t0, t1]

@@ -248,7 +248,7 @@ TEST_CASE("prescribed motion: exact position and rotation of an oscillation", "[
 TEST_CASE("mesh files: OBJ cube and STL tetrahedron, mass properties, bad meshes",
           "[rigid_body][mesh]") {
   // unit cube [0,1]^3 as quads (fanned), mixed orientation is refused, outward is kept
-  const std::string cube = write_file("capsim_rigid_cube.obj", R"(# cube
+  const std::string cube_obj = R"(# cube
 v 0 0 0
 v 1 0 0
 v 1 1 0
@@ -263,7 +263,8 @@ f 1 2 6 5
 f 2 3 7 6
 f 3 4 8 7
 f 4 1 5 8
-)");
+)";
+  const std::string cube = write_file("capsim_rigid_cube.obj", cube_obj);
   const body::SurfaceMesh m = body::read_surface_mesh(cube, "bodies[0].mesh_file");
   CHECK(m.vertices.size() == 8);
   CHECK(m.faces.size() == 12);
@@ -320,21 +321,9 @@ endsolid tet
   const body::SurfaceMesh t = body::read_surface_mesh(tet, "k");
   CHECK(t.vertices.size() == 4);
   CHECK(body::polyhedron_mass_properties(t).volume == Approx(1.0 / 6));
-  // an open surface (one cube face missing) is refused at the key
-  const std::string open = write_file("capsim_rigid_open.obj", R"(v 0 0 0
-v 1 0 0
-v 1 1 0
-v 0 1 0
-v 0 0 1
-v 1 0 1
-v 1 1 1
-v 0 1 1
-f 1 4 3 2
-f 5 6 7 8
-f 1 2 6 5
-f 2 3 7 6
-f 3 4 8 7
-)");
+  // an open surface (the cube without its last face) is refused at the key
+  const std::string open =
+      write_file("capsim_rigid_open.obj", cube_obj.substr(0, cube_obj.rfind("f 4 1 5 8")));
   try {
     (void)body::read_surface_mesh(open, "bodies[0].mesh_file");
     FAIL("an open surface was accepted");

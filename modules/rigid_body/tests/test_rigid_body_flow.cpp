@@ -100,5 +100,5 @@ coupling: {model: bounce_back}
   Observables o;
   a->bodies[0]->observe(o);
   CHECK(o.values()[0] > 7.6 + 0.03); // moved 0.069 dx
-  CHECK(o.values()[5] == 0.0); // vcom_z locked
+  CHECK(o.values()[5] == 0.0);       // vcom_z locked
 }
