@@ -102,3 +102,34 @@ coupling: {model: bounce_back}
   CHECK(o.values()[0] > 7.6 + 0.03); // moved 0.069 dx
   CHECK(o.values()[5] == 0.0);       // vcom_z locked
 }
+
+// The coupling's guard judges a free rigid_body by its rigid motion: neutrally buoyant is
+// accepted, a hundredth of it refused at bodies[0].density; fixed and prescribed are not judged.
+TEST_CASE("rigid_body: the coupling guard judges a free rigid body by its density") {
+  Registry reg;
+  register_builtin_modules(reg);
+  auto scene = [](const std::string& body) {
+    return "run: {seed: 1}\nfluid: {model: lbm_d3q19, nx: 12, ny: 12, nz: 12, top_wall: false, "
+           "bottom_wall: false}\nbodies:\n  - {name: ball, model: rigid_body, center: [5.5, 5.5, "
+           "5.5], radius: 3, " +
+           body + "}\ncoupling: {model: bounce_back}\n";
+  };
+  auto start = [&](const std::string& body) {
+    auto sys = build_system(load_scene_string(scene(body), reg), reg, Log{});
+    Scheduler s(*sys, RunConfig{});
+    s.initialise();
+    return static_cast<const coupling::BounceBack*>(sys->coupling.get())->stability(0);
+  };
+  const auto ok = start("motion: free");
+  CHECK(ok.checked);
+  CHECK(ok.motion == BodyMotion::free);
+  CHECK(ok.ratio < ok.limit);
+  try {
+    start("motion: free, density: 0.01");
+    FAIL("a free rigid body of density 0.01 was accepted");
+  } catch (const ConfigError& e) {
+    CHECK(e.key_path() == "bodies[0].density");
+  }
+  CHECK_FALSE(start("motion: fixed, density: 0.01").checked);
+  CHECK_FALSE(start("motion: prescribed, density: 0.01, velocity: [0.01, 0, 0]").checked);
+}
