@@ -37,6 +37,7 @@ capsim_module_option(LSM_SUBSTRATE lsm_substrate "Compliant substrate: cubic lat
 capsim_module_option(ADHESION_BELL adhesion_bell "Stochastic Bell-model bonds with repulsion")
 capsim_module_option(ADHESION_MORSE adhesion_morse "Morse-potential adhesion")
 capsim_module_option(COUPLING_BOUNCE_BACK coupling_bounce_back "Moving linked bounce-back fluid-structure coupling")
+capsim_module_option(RIGID_BODY rigid_body "Rigid particle or obstacle: fixed, prescribed or free motion")
 
 # Shared adhesion machinery (capsim::adhesion_common, not a module): built when any adhesion_*
 # module is on, before the modules that use it.

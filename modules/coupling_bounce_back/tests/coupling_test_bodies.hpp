@@ -9,11 +9,10 @@
 #include <capsim/core/error.hpp>
 #include <capsim/interfaces/elastic_body.hpp>
 #include <capsim/interfaces/fluid.hpp>
+#include <capsim/solid/icosphere.hpp>
 
 #include <array>
 #include <cmath>
-#include <limits>
-#include <map>
 #include <utility>
 #include <vector>
 
@@ -76,52 +75,13 @@ private:
   std::vector<double> rho_, u_;
 };
 
-/// Unit icosphere subdivided `level` times, faces counter-clockwise seen from outside.
+/// Unit icosphere subdivided `level` times, faces counter-clockwise seen from outside (the
+/// core's generator, capsim/solid/icosphere.hpp).
 inline void icosphere(int level, std::vector<std::array<double, 3>>& v,
                       std::vector<std::array<std::int32_t, 3>>& f) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
-       {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
-  f = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-       {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-       {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
-  auto norm = [](std::array<double, 3>& a) {
-    const double n = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-    for (double& c : a)
-      c /= n;
-  };
-  for (auto& a : v)
-    norm(a);
-  for (int l = 0; l < level; ++l) {
-    std::map<std::pair<int, int>, int> mid;
-    auto m = [&](int a, int b) {
-      auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      std::array<double, 3> p{};
-      for (int c = 0; c < 3; ++c)
-        p[c] = v[a][c] + v[b][c];
-      norm(p);
-      v.push_back(p);
-      return mid[key] = int(v.size()) - 1;
-    };
-    std::vector<std::array<std::int32_t, 3>> g;
-    for (auto& x : f) {
-      const int ab = m(x[0], x[1]), bc = m(x[1], x[2]), ca = m(x[2], x[0]);
-      g.push_back({x[0], ab, ca});
-      g.push_back({x[1], bc, ab});
-      g.push_back({x[2], ca, bc});
-      g.push_back({ab, bc, ca});
-    }
-    f = std::move(g);
-  }
-  for (auto& x : f) { // orient outward
-    const auto &a = v[x[0]], &b = v[x[1]], &c = v[x[2]];
-    const double u0 = b[0] - a[0], u1 = b[1] - a[1], u2 = b[2] - a[2];
-    const double w0 = c[0] - a[0], w1 = c[1] - a[1], w2 = c[2] - a[2];
-    const double n0 = u1 * w2 - u2 * w1, n1 = u2 * w0 - u0 * w2, n2 = u0 * w1 - u1 * w0;
-    if (n0 * a[0] + n1 * a[1] + n2 * a[2] < 0) std::swap(x[1], x[2]);
-  }
+  solid::Icosphere s = solid::make_icosphere(level);
+  v = std::move(s.vertices);
+  f = std::move(s.faces);
 }
 
 /// Rigid triangulated sphere. mode: pinned (never moves), prescribed (moves with V, Omega),
@@ -162,11 +122,24 @@ public:
   std::string_view model() const override { return "rigid_sphere"; }
   std::span<const Surface> surfaces() const override { return surfaces_; }
   std::span<const std::int32_t> adhesive_nodes() const override { return adhesive_; }
-  // A pinned or prescribed sphere does not respond to forces (infinite inertia); a free one
-  // shares its mass over its nodes.
-  double node_mass() const override {
-    return mode == Mode::free ? mass_ / double(nodes_.size())
-                              : std::numeric_limits<double>::infinity();
+  // Rigid by design: the coupling's guard reads motion() and rigid_inertia(); the node mass is
+  // the mass shared over the nodes.
+  double node_mass() const override { return mass_ / double(nodes_.size()); }
+  BodyMotion motion() const override {
+    return mode == Mode::free         ? BodyMotion::free
+           : mode == Mode::prescribed ? BodyMotion::prescribed
+                                      : BodyMotion::fixed;
+  }
+  RigidInertia rigid_inertia() const override {
+    RigidInertia r;
+    r.mass = mass_;
+    r.inertia[0] = r.inertia[1] = r.inertia[2] = inertia_;
+    r.centre = {c_[0], c_[1], c_[2]};
+    return r;
+  }
+  double kinetic_energy() const override {
+    return 0.5 * mass_ * (V[0] * V[0] + V[1] * V[1] + V[2] * V[2]) +
+           0.5 * inertia_ * (Omega[0] * Omega[0] + Omega[1] * Omega[1] + Omega[2] * Omega[2]);
   }
   void check_stability(double) const override {}
   void advance(const StepInfo& s) override {
