@@ -138,8 +138,10 @@ BodyState bind_body(ElasticBody* b, const BounceBackParams& params) {
   if (body.node_count > 0) {
     const auto [x0, x1] = std::minmax_element(nodes.x.begin(), nodes.x.end());
     const auto [y0, y1] = std::minmax_element(nodes.y.begin(), nodes.y.end());
-    body.extent0_x = *x1 - *x0;
-    body.extent0_y = *y1 - *y0;
+    const auto [z0, z1] = std::minmax_element(nodes.z.begin(), nodes.z.end());
+    body.extent0[0] = *x1 - *x0;
+    body.extent0[1] = *y1 - *y0;
+    body.extent0[2] = *z1 - *z0;
   }
   return body;
 }
@@ -220,6 +222,7 @@ void BounceBack::bind(Fluid& fluid, std::span<ElasticBody* const> bodies) {
   state.fluid = &fluid;
   state.regions = p_.mass_regions ? fluid.cell_regions().data() : nullptr;
   state.extent = fluid.extent();
+  state.z_periodic = fluid.periodic_z();
   state.cells_per_layer = std::int64_t(state.extent.nx) * state.extent.ny;
   state.cell_count = state.cells_per_layer * state.extent.nz;
   for (int q = 0; q < 19; ++q) {

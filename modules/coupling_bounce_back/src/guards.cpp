@@ -18,42 +18,52 @@ std::string BounceBackState::cell_text(std::int64_t cell) const {
 }
 
 void check_node_range(const BounceBackState& state, const BodyState& body, const StepInfo& step) {
-  // Plausible: finite; within one box height of the fluid in z; |x|, |y| far below the int
-  // range of the lattice indices; an x-y extent at most one box length larger than at bind.
+  // Plausible: finite; in a periodic direction far below the int range of the lattice indices,
+  // in z with walls within one box height of the fluid; in every periodic direction an extent
+  // at most one box length larger than at bind.
   constexpr double kCoordinateLimit = 1e8;
   const NodeSet& nodes = body.elastic->nodes();
   const double nz = state.extent.nz;
-  double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
+  const double zlo = state.z_periodic ? -kCoordinateLimit : -nz;
+  const double zhi = state.z_periodic ? kCoordinateLimit : 2.0 * nz;
+  const double inf = std::numeric_limits<double>::infinity();
+  double lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
   std::size_t bad = body.node_count;
   for (std::size_t i = 0; i < body.node_count; ++i) {
-    const double x = nodes.x[i], y = nodes.y[i], z = nodes.z[i];
-    xmin = std::min(xmin, x);
-    xmax = std::max(xmax, x);
-    ymin = std::min(ymin, y);
-    ymax = std::max(ymax, y);
-    const bool plausible = std::abs(x) <= kCoordinateLimit && std::abs(y) <= kCoordinateLimit &&
-                           z >= -nz && z <= 2.0 * nz; // false for NaN
+    const double r[3] = {nodes.x[i], nodes.y[i], nodes.z[i]};
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], r[k]);
+      hi[k] = std::max(hi[k], r[k]);
+    }
+    const bool plausible = std::abs(r[0]) <= kCoordinateLimit &&
+                           std::abs(r[1]) <= kCoordinateLimit && r[2] >= zlo &&
+                           r[2] <= zhi; // false for NaN
     if (!plausible && bad == body.node_count) bad = i;
   }
-  const double max_x = body.extent0_x + state.extent.nx, max_y = body.extent0_y + state.extent.ny;
+  const int periodic_axes = state.z_periodic ? 3 : 2;
+  const int box[3] = {state.extent.nx, state.extent.ny, state.extent.nz};
+  int grown = -1; // the first periodic axis whose extent grew by more than a box length
+  for (int k = periodic_axes - 1; k >= 0; --k)
+    if (hi[k] - lo[k] > body.extent0[k] + box[k]) grown = k;
   std::string why;
   double value = 0;
   if (bad < body.node_count) {
-    why = fmt::format("a node left the plausible range (finite, |x|, |y| <= {:g}, z in [-{}, {}]: "
-                      "the fluid box is z in [-1/2, {} - 1/2])",
-                      kCoordinateLimit, state.extent.nz, 2 * state.extent.nz, state.extent.nz);
+    why =
+        state.z_periodic
+            ? fmt::format("a node left the plausible range (finite, |x|, |y|, |z| <= {:g})",
+                          kCoordinateLimit)
+            : fmt::format("a node left the plausible range (finite, |x|, |y| <= {:g}, z in "
+                          "[-{}, {}]: the fluid box is z in [-1/2, {} - 1/2])",
+                          kCoordinateLimit, state.extent.nz, 2 * state.extent.nz, state.extent.nz);
     value = nodes.z[bad];
-  } else if (xmax - xmin > max_x || ymax - ymin > max_y) {
-    const bool in_x = xmax - xmin > max_x;
-    const double lo = in_x ? xmin : ymin;
-    const auto& coord = in_x ? nodes.x : nodes.y;
+  } else if (grown >= 0) {
+    const auto& coord = grown == 0 ? nodes.x : (grown == 1 ? nodes.y : nodes.z);
     for (std::size_t i = 0; i < body.node_count && bad == body.node_count; ++i)
-      if (coord[i] == lo) bad = i;
-    value = in_x ? xmax - xmin : ymax - ymin;
+      if (coord[i] == lo[grown]) bad = i;
+    value = hi[grown] - lo[grown];
     why = fmt::format("the body's nodes spread over {:.4g} dx in {}, more than its extent at the "
                       "start ({:.4g}) plus the box length ({})",
-                      value, in_x ? 'x' : 'y', in_x ? body.extent0_x : body.extent0_y,
-                      in_x ? state.extent.nx : state.extent.ny);
+                      value, "xyz"[grown], body.extent0[grown], box[grown]);
   } else {
     return;
   }
@@ -68,7 +78,7 @@ void check_node_range(const BounceBackState& state, const BodyState& body, const
 
 void check_closed_in_box(const BounceBackState& state, const BodyState& body,
                          const StepInfo& step) {
-  if (!body.closed) return;
+  if (!body.closed || state.z_periodic) return;
   const NodeSet& nodes = body.elastic->nodes();
   const int nz = state.extent.nz;
   for (std::size_t i = 0; i < body.node_count; ++i) {
@@ -115,14 +125,13 @@ void check_initial_overlaps(const BounceBackState& state) {
     }
   // A node deep inside another body's solid: its nearest cell and that cell's six neighbours
   // (within the box) are the other body's.
-  const int nz = state.extent.nz;
   for (std::size_t bi = 0; bi < state.bodies.size(); ++bi) {
     const BodyState& body = state.bodies[bi];
     const NodeSet& nodes = body.elastic->nodes();
     for (std::size_t i = 0; i < body.node_count; ++i) {
       const int x = int(std::lround(nodes.x[i])), y = int(std::lround(nodes.y[i])),
                 z = int(std::lround(nodes.z[i]));
-      if (z < 0 || z >= nz) continue;
+      if (state.beyond_wall(z)) continue;
       const std::uint16_t o = owner[std::size_t(state.wrap_cell(x, y, z))];
       if (o == none || o == bi) continue;
       bool deep = true;
@@ -130,7 +139,7 @@ void check_initial_overlaps(const BounceBackState& state) {
                                     {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
       for (const auto& d : kFaces) {
         const int zz = z + d[2];
-        if (zz < 0 || zz >= nz) continue;
+        if (state.beyond_wall(zz)) continue;
         deep = deep && owner[std::size_t(state.wrap_cell(x + d[0], y + d[1], zz))] == o;
       }
       if (deep)

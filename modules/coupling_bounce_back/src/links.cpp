@@ -225,7 +225,7 @@ std::size_t add_missed_links(BounceBackState& state, BoundaryLinks& links,
                 x = int(c % state.extent.nx);
       for (int q = 1; q < 19; ++q) {
         const int zz = z + state.c[q][2];
-        if (zz < 0 || zz >= state.extent.nz || (bits & (1u << q))) continue;
+        if (state.beyond_wall(zz) || (bits & (1u << q))) continue;
         const std::int64_t nb = state.wrap_cell(x + state.c[q][0], y + state.c[q][1], zz);
         if (flags[nb] == cell_fluid) continue;
         // A missed link: the crossing of this cell's first link stands in for it (its nodes

@@ -57,7 +57,6 @@ void uncover_cells(BounceBackState& state, BounceBackStats& stats, const BounceB
   if (state.uncovered.empty()) return;
   const FluidFields fields = state.fluid->fields();
   const std::uint32_t epoch_uncovered = 2 * state.epoch + 1;
-  const int nz = state.extent.nz;
   state.reinit_cell.clear();
   state.reinit_rho.clear();
   state.reinit_ux.clear();
@@ -75,7 +74,7 @@ void uncover_cells(BounceBackState& state, BounceBackStats& stats, const BounceB
     int n = 0, n_enclosed = 0;
     for (int q = 1; q < 19; ++q) {
       const int zz = z + state.c[q][2];
-      if (zz < 0 || zz >= nz) continue;
+      if (state.beyond_wall(zz)) continue;
       const std::int64_t nb = state.wrap_cell(x + state.c[q][0], y + state.c[q][1], zz);
       if (flags[std::size_t(nb)] != cell_fluid ||
           state.cell_epoch[std::size_t(nb)] == epoch_uncovered)

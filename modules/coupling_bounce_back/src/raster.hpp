@@ -331,10 +331,11 @@ namespace raster_impl {
 /// s (qm, the direction -d into the solid) and to smaller s (qp, +d), and the box. With `on`
 /// (every cell index fits an int32) lanes8 works out each hit's lattice segment as the caller's
 /// scalar code would: S0 = ceil(s), Sf = S0, Ss = S0 - 1 for side +1 (the other way round for
-/// -1), the cells' coordinates, the z range, the periodic wrap in x and y and the cell index
+/// -1), the cells' coordinates, the z range, the periodic wrap in x and y (and z when
+/// z_periodic) and the cell index
 /// x + nx (y + ny z). All of it is integer arithmetic (exact); a hit whose s is an integer (or
-/// NaN: first_above's tie rule), or whose cells lie more than one period outside the box in x or
-/// y, is not done here (Cand::vec clear) and the caller does it the scalar way.
+/// NaN: first_above's tie rule), or whose cells lie more than one period outside the box in a
+/// periodic direction, is not done here (Cand::vec clear) and the caller does it the scalar way.
 /// Plain int arrays, loaded where they are used: __m256i members built from such arrays are
 /// miscompiled by GCC 12 -O3 (one member overwritten before its use); `capsim_bench_coupling
 /// --hash` compares the two paths' results.
@@ -342,10 +343,11 @@ struct LaneGeo {
   alignas(32) std::int32_t al[3][8], be[3][8], dd[3][8], qp[8], qm[8];
   std::int32_t nx = 0, ny = 0, nz = 0;
   bool on = false;
+  bool z_periodic = false; // z wraps like x and y (no flat walls)
 };
 /// fam[l]: the family of lane l; qplus[F], qminus[F]: the directions +d, -d of family F.
 inline LaneGeo make_lane_geo(const int* fam, const int* qplus, const int* qminus, int nx, int ny,
-                             int nz) {
+                             int nz, bool z_periodic) {
   LaneGeo g;
   for (int l = 0; l < 8; ++l) {
     const Family& f = kFamilies[fam[l]];
@@ -360,6 +362,7 @@ inline LaneGeo make_lane_geo(const int* fam, const int* qplus, const int* qminus
   g.nx = nx;
   g.ny = ny;
   g.nz = nz;
+  g.z_periodic = z_periodic;
   g.on = nx > 0 && ny > 0 && nz > 0 &&
          double(nx) * double(ny) * double(nz) <= double(std::numeric_limits<std::int32_t>::max());
   return g;
@@ -414,8 +417,6 @@ struct Lanes8Out {
     pf[k] = _mm256_add_epi32(base, _mm256_sign_epi32(Sf, d));
     ps[k] = _mm256_add_epi32(base, _mm256_sign_epi32(Ss, d));
   }
-  // 0 <= z < nz for both cells (unsigned compare)
-  const __mmask8 inz = _mm256_cmplt_epu32_mask(pf[2], nz) & _mm256_cmplt_epu32_mask(ps[2], nz);
   // periodic wrap by one period (what wrap_cell's remainder gives for -n <= x < 2n)
   __mmask8 wrapped = 0xff;
   auto wrap = [&](__m256i& x, __m256i n) {
@@ -425,6 +426,15 @@ struct Lanes8Out {
     x = _mm256_mask_sub_epi32(x, hi, x, n);
     wrapped &= _mm256_cmplt_epu32_mask(x, n);
   };
+  // 0 <= z < nz for both cells (unsigned compare); z-periodic: z wraps too, no cell is beyond
+  // a wall
+  __mmask8 inz = 0xff;
+  if (g.z_periodic) {
+    wrap(pf[2], nz);
+    wrap(ps[2], nz);
+  } else {
+    inz = _mm256_cmplt_epu32_mask(pf[2], nz) & _mm256_cmplt_epu32_mask(ps[2], nz);
+  }
   wrap(pf[0], nx);
   wrap(ps[0], nx);
   wrap(pf[1], ny);

@@ -148,8 +148,7 @@ struct HitTarget {
   }
   auto coord = [&](int S, int k) { return U * f.alpha[k] + V * f.beta[k] + S * f.d[k]; };
   const int zf = coord(Sf, 2), zs = coord(Ss, 2);
-  const int nz = state.extent.nz;
-  if (zf < 0 || zf >= nz || zs < 0 || zs >= nz) return; // the flat walls take it
+  if (state.beyond_wall(zf) || state.beyond_wall(zs)) return; // the flat walls take it
   append_crossing(to.out[family], state.wrap_cell(coord(Sf, 0), coord(Sf, 1), zf),
                   state.wrap_cell(coord(Ss, 0), coord(Ss, 1), zs), t, q, family, l0, l1, l2);
 }
@@ -186,8 +185,9 @@ void raster_range_vector(const BounceBackState& state, const BodyState& body, st
   // The hits' lattice segments are worked out in the vector lanes (LaneGeo) where they can be,
   // for families 0-7 in lanes 0-7 (rasterise8) and family 8 in all lanes (rasterise_f8).
   const int fam8[8] = {0, 1, 2, 3, 4, 5, 6, 7}, fam_f8[8] = {8, 8, 8, 8, 8, 8, 8, 8};
-  const auto geo8 = raster_impl::make_lane_geo(fam8, to.q_plus, to.q_minus, nx, ny, nz);
-  const auto geo_f8 = raster_impl::make_lane_geo(fam_f8, to.q_plus, to.q_minus, nx, ny, nz);
+  const bool zp = state.z_periodic;
+  const auto geo8 = raster_impl::make_lane_geo(fam8, to.q_plus, to.q_minus, nx, ny, nz, zp);
+  const auto geo_f8 = raster_impl::make_lane_geo(fam_f8, to.q_plus, to.q_minus, nx, ny, nz, zp);
   auto emit = [&](const Tri& tri, std::int32_t t, int family, int U, int V, int side, double l0,
                   double l1, double l2, double s, const LinkAt* a) {
     if (a)
@@ -348,17 +348,19 @@ void classify_body(const BounceBackState& state, BodyState& body, std::uint16_t 
              j > 0 && (z[j].k > z[j - 1].k || (z[j].k == z[j - 1].k && z[j].z > z[j - 1].z)); --j)
           std::swap(z[j], z[j - 1]);
       int depth = 0;
-      int top = nz - 1; // highest cell not yet assigned
+      // highest cell not yet assigned (z-periodic: any height, the cells wrap into the box)
+      int top = state.z_periodic ? std::numeric_limits<int>::max() : nz - 1;
       const ColumnCrossing* above = nullptr;
-      const std::int64_t column_cell = state.wrap_cell(X, Y, 0);
       auto emit = [&](int lo, int hi, const ColumnCrossing* below) {
-        lo = std::max(lo, 0);
-        hi = std::min(hi, nz - 1);
+        if (!state.z_periodic) {
+          lo = std::max(lo, 0);
+          hi = std::min(hi, nz - 1);
+        }
         for (int zc = hi; zc >= lo; --zc) {
           const ColumnCrossing* near = above;
           if (!near || (below && std::abs(below->z - zc) < std::abs(above->z - zc))) near = below;
-          body.raw_solid.push_back({column_cell + state.cells_per_layer * zc, near->tri, body_index,
-                                    near->l1, near->l2});
+          body.raw_solid.push_back(
+              {state.wrap_cell(X, Y, zc), near->tri, body_index, near->l1, near->l2});
         }
       };
       for (int i = 0; i < n; ++i) {
@@ -405,7 +407,7 @@ std::int64_t label_regions(const BounceBackState& state, const std::uint8_t* fla
                 x = int(c % state.extent.nx);
       for (int q = 1; q < 19; ++q) {
         const int zz = z + state.c[q][2];
-        if (zz < 0 || zz >= state.extent.nz) continue;
+        if (state.beyond_wall(zz)) continue;
         const std::int64_t nb = state.wrap_cell(x + state.c[q][0], y + state.c[q][1], zz);
         if (flags[std::size_t(nb)] != cell_fluid || component[std::size_t(nb)] != unseen) continue;
         component[std::size_t(nb)] = id;

@@ -117,8 +117,9 @@ struct BodyState {
   bool closed = true;                       // every surface closed (each edge shared by two faces)
   bool open_surface_checked = false;        // an open surface was found to span the box
   std::vector<Compartment> compartments;
-  // Node x-y extent at bind (the plausibility guard allows it to grow by one box length).
-  double extent0_x = 0, extent0_y = 0;
+  // Node extent along x, y, z at bind (the plausibility guard allows it to grow by one box
+  // length in every periodic direction).
+  double extent0[3] = {0, 0, 0};
 
   // Static-body cache: positions of the last update; when they are bitwise the same
   // (`is_static`), the body's classification records (raw_solid) and crossings are reused and
@@ -231,17 +232,28 @@ struct BounceBackState {
   std::vector<std::uint32_t> touch_directions;
   double max_wall_speed = 0;
 
+  // The fluid is periodic in z too (Fluid::periodic_z): cells wrap in z as in x and y, and no
+  // lattice position lies beyond a wall.
+  bool z_periodic = false;
+
+  /// The cell of lattice position (x, y, z), every periodic coordinate wrapped into the box
+  /// (a body's nodes are unwrapped: it may sit across any periodic seam). z must lie inside
+  /// the box unless the fluid is z-periodic (beyond_wall).
   std::int64_t wrap_cell(int x, int y, int z) const {
-    if (unsigned(x) >= unsigned(extent.nx)) {
-      x %= extent.nx;
-      if (x < 0) x += extent.nx;
-    }
-    if (unsigned(y) >= unsigned(extent.ny)) {
-      y %= extent.ny;
-      if (y < 0) y += extent.ny;
-    }
+    auto wrap = [](int& v, int n) {
+      if (unsigned(v) >= unsigned(n)) {
+        v %= n;
+        if (v < 0) v += n;
+      }
+    };
+    wrap(x, extent.nx);
+    wrap(y, extent.ny);
+    if (z_periodic) wrap(z, extent.nz);
     return x + std::int64_t(extent.nx) * (y + std::int64_t(extent.ny) * z);
   }
+  /// Whether height z lies beyond a flat wall (outside the box of a fluid with walls; never in
+  /// a z-periodic one): links and neighbours there are the walls'.
+  bool beyond_wall(int z) const { return !z_periodic && unsigned(z) >= unsigned(extent.nz); }
   /// "(x, y, z)" of a cell index.
   std::string cell_text(std::int64_t cell) const;
 };

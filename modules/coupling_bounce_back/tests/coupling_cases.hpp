@@ -108,10 +108,8 @@ inline DragResult run_drag(int L, double a, double offset = 0.013, double tau = 
   fp.bottom_wall = fp.top_wall = false;
   fp.body_force = {g, 0, 0};
   Sim s(fp);
-  // (L - 1)/2: for even L the lower of the two middle nodes, so that the solid cells of the
-  // largest spheres (a = 3, L = 8) stay off the layers z = 0 and nz - 1: the coupling drops
-  // links across the z boundary (it cannot see that the fluid is z-periodic), see
-  // docs/validation/coupling.md sec. 4.
+  // (L - 1)/2: for even L the lower of the two middle nodes (offset > 1 moves the sphere by
+  // whole nodes, e.g. across the periodic seams: the same drag, test_coupling_lbm).
   const double o = double((L - 1) / 2) + offset;
   s.add(std::make_unique<RigidSphere>("sphere", std::array<double, 3>{o, o, o}, a,
                                       a > 8 ? 5 : (a > 4 ? 4 : 3)));

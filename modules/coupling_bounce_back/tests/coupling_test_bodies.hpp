@@ -24,10 +24,12 @@ inline constexpr int kC[19][3] = {{0, 0, 0},   {1, 0, 0},  {0, 1, 0},   {0, 0, 1
                                   {-1, 0, 0},  {0, -1, 0}, {0, 0, -1},  {-1, -1, 0}, {-1, 1, 0},
                                   {-1, 0, -1}, {-1, 0, 1}, {0, -1, -1}, {0, -1, 1}};
 
-/// Geometry-only fluid: flags, directions, weights; every cell at rho = 1, u = 0.
+/// Geometry-only fluid: flags, directions, weights; every cell at rho = 1, u = 0. z_periodic:
+/// no walls (periodic in z too).
 class GeomFluid final : public Fluid {
 public:
-  GeomFluid(int nx, int ny, int nz) : e_{nx, ny, nz} {
+  GeomFluid(int nx, int ny, int nz, bool z_periodic = false)
+      : e_{nx, ny, nz}, z_periodic_(z_periodic) {
     flags_.assign(e_.cells(), cell_fluid);
     regions_.assign(e_.cells(), 0);
     rho_.assign(e_.cells(), 1.0);
@@ -35,6 +37,7 @@ public:
   }
   std::string_view model() const override { return "geom"; }
   GridExtent extent() const override { return e_; }
+  bool periodic_z() const override { return z_periodic_; }
   int directions() const override { return 19; }
   std::span<const int> direction(int q) const override { return {kC[q], 3}; }
   double weight(int q) const override {
@@ -71,6 +74,7 @@ public:
 
 private:
   GridExtent e_;
+  bool z_periodic_;
   std::vector<std::uint8_t> flags_;
   std::vector<std::uint16_t> regions_;
   std::vector<double> rho_, u_;

@@ -84,6 +84,118 @@ TEST_CASE("drag of a simple cubic sphere array (small): hydrodynamic radius and 
   CHECK(std::abs(err) < 0.05);
 }
 
+TEST_CASE("a rotating sphere across any periodic seam feels the force and torque of the same "
+          "sphere inside the box") {
+  // Fully periodic box, body force on the fluid, a sphere spinning in place (prescribed, so
+  // cells are covered and uncovered): shifted by whole lattice vectors across x = 0, y = 0,
+  // z = 0, the far faces and the corner, it must have the interior run's links, solid cells,
+  // force and torque (the same arithmetic up to the order of the sums).
+  LbmD3Q19Params fp;
+  fp.nx = 16;
+  fp.ny = 14;
+  fp.nz = 12;
+  fp.bottom_wall = fp.top_wall = false;
+  fp.body_force = {2e-5, -1e-5, 5e-6};
+  const std::array<double, 3> c0{8.37, 7.21, 6.13};
+  struct Result {
+    std::array<double, 3> F{}, T{};
+    std::size_t links = 0, solid = 0;
+    double drift = 0;
+  };
+  auto run = [&](std::array<int, 3> d) {
+    Sim s(fp);
+    const std::array<double, 3> c{c0[0] + d[0], c0[1] + d[1], c0[2] + d[2]};
+    auto* sph = s.add(std::make_unique<RigidSphere>("sphere", c, 3.9, 3));
+    sph->mode = RigidSphere::Mode::prescribed;
+    sph->Omega = {0.004, -0.002, 0.006};
+    sph->place();
+    s.start();
+    s.run(80);
+    Result r;
+    r.F = s.cpl->body_force(0);
+    const NodeSet& n = sph->nodes();
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const double x[3] = {n.x[i] - c[0], n.y[i] - c[1], n.z[i] - c[2]};
+      r.T[0] += x[1] * n.fz[i] - x[2] * n.fy[i];
+      r.T[1] += x[2] * n.fx[i] - x[0] * n.fz[i];
+      r.T[2] += x[0] * n.fy[i] - x[1] * n.fx[i];
+    }
+    r.links = s.cpl->stats().links;
+    r.solid = s.cpl->stats().solid_cells;
+    r.drift = s.cpl->mass_drift();
+    return r;
+  };
+  const Result in = run({0, 0, 0});
+  const double Fn = std::hypot(in.F[0], in.F[1], in.F[2]);
+  const double Tn = std::hypot(in.T[0], in.T[1], in.T[2]);
+  REQUIRE(Fn > 1e-3);
+  REQUIRE(Tn > 1e-3);
+  for (const auto& d : std::vector<std::array<int, 3>>{
+           {-8, 0, 0}, {0, -7, 0}, {0, 0, -6}, {8, 7, 6}, {-8, -7, -6}}) {
+    const Result r = run(d);
+    INFO("shift (" << d[0] << ", " << d[1] << ", " << d[2] << "): F " << r.F[0] << " " << r.F[1]
+                   << " " << r.F[2] << " (inside " << in.F[0] << " " << in.F[1] << " " << in.F[2]
+                   << "), T " << r.T[0] << " " << r.T[1] << " " << r.T[2] << " (inside " << in.T[0]
+                   << " " << in.T[1] << " " << in.T[2] << "), drift " << r.drift);
+    CHECK(r.links == in.links);
+    CHECK(r.solid == in.solid);
+    for (int a = 0; a < 3; ++a) {
+      CHECK(std::abs(r.F[a] - in.F[a]) < 1e-10 * Fn);
+      CHECK(std::abs(r.T[a] - in.T[a]) < 1e-10 * Tn);
+    }
+    CHECK(std::abs(r.drift - in.drift) < 1e-12);
+  }
+}
+
+TEST_CASE("a dense sphere array across the periodic seams: the fluid's momentum balance is exact "
+          "and the drag is the interior one") {
+  // a = 3 in an 8^3 box (c = 0.22, 2 dx between neighbours). Centred at (L - 1)/2 + 0.013 the
+  // sphere is interior; at + 1 its solid cells reach the layer z = nz - 1, at + 4 it sits
+  // across all three seams. The fluid's momentum changes each step by N_fluid g minus what
+  // the links give the sphere, to round-off, and the drag coefficient is the same in all three.
+  const auto inside = run_drag(8, 3.0, 0.013);
+  for (const double offset : {1.013, 4.013}) {
+    const auto r = run_drag(8, 3.0, offset);
+    std::cout << fmt::format("drag L=8 a=3 offset {}: K = {:.10f} (interior {:.10f}), imbalance "
+                             "{:+.2e}, {} steps\n",
+                             offset, r.K, inside.K, r.imbalance, r.steps);
+    CHECK(r.solid == inside.solid);
+    CHECK(r.steps == inside.steps);
+    CHECK(std::abs(r.K / inside.K - 1) < 1e-9);
+    CHECK(std::abs(r.imbalance) < 1e-3);
+  }
+  LbmD3Q19Params fp;
+  fp.nx = fp.ny = fp.nz = 8;
+  fp.bottom_wall = fp.top_wall = false;
+  const double g = 1e-5;
+  fp.body_force = {g, 0, 0};
+  Sim s(fp);
+  s.add(
+      std::make_unique<RigidSphere>("sphere", std::array<double, 3>{7.013, 7.013, 7.013}, 3.0, 3));
+  s.start();
+  auto momentum = [&] {
+    double m, px, py, pz;
+    s.fluid->totals(m, px, py, pz);
+    return std::array<double, 4>{px + s.cpl->momentum_in_transit()[0], py, pz, m};
+  };
+  const auto p0 = momentum();
+  const double nf = double(8 * 8 * 8) - double(s.cpl->stats().solid_cells);
+  double applied = 0, worst = 0;
+  const int steps = 300;
+  for (int n = 1; n <= steps; ++n) {
+    s.run(1);
+    applied += s.cpl->body_force(0)[0];
+    const auto p = momentum();
+    // p(n) - p(0) = n g N_fluid - (momentum the sphere took)
+    worst = std::max(worst, std::abs(p[0] - p0[0] - n * g * nf + applied) / (n * g * nf));
+  }
+  std::cout << fmt::format("momentum balance across the seams: worst relative error {:.2e} over "
+                           "{} steps, mass change {:+.2e}\n",
+                           worst, steps, momentum()[3] / p0[3] - 1);
+  CHECK(worst < 1e-10);
+  CHECK(std::abs(momentum()[3] / p0[3] - 1) < 1e-12); // round-off of 300 steps
+}
+
 TEST_CASE("free sphere in simple shear rotates at gamma/2 and moves with the fluid") {
   // average_two_steps: true gives Omega/(gamma/2) = 1.57 for this light rigid sphere (solid
   // interior, density 1): an open defect of the force averaging, reported, kept visible here.

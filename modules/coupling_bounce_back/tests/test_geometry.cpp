@@ -69,7 +69,8 @@ struct Setup {
   std::vector<ElasticBody*> ptrs;
   BounceBack cpl;
   BoundaryLinks links;
-  Setup(int nx, int ny, int nz, BounceBackParams p = {}) : fluid(nx, ny, nz), cpl(p) {}
+  Setup(int nx, int ny, int nz, BounceBackParams p = {}, bool z_periodic = false)
+      : fluid(nx, ny, nz, z_periodic), cpl(p) {}
   void bind() {
     ptrs.clear();
     for (auto& b : bodies)
@@ -95,9 +96,11 @@ std::size_t winding_mismatches(const Setup& s) {
 }
 
 // Every fluid cell next to a solid cell has exactly one link per solid neighbour, and every link
-// goes from a fluid to a solid cell with its crossing on the segment.
+// goes from a fluid to a solid cell with its crossing on the segment. In a z-periodic fluid the
+// neighbours wrap in z as in x and y.
 void check_links(Setup& s, double tol = 1e-9) {
   const auto e = s.fluid.extent();
+  const bool zp = s.fluid.periodic_z();
   const auto flags = s.fluid.fields().flags;
   std::vector<std::uint32_t> bits(e.cells(), 0);
   for (std::size_t l = 0; l < s.links.size(); ++l) {
@@ -105,7 +108,8 @@ void check_links(Setup& s, double tol = 1e-9) {
     const int q = s.links.q[l];
     REQUIRE(flags[std::size_t(c)] == cell_fluid);
     const int x = int(c % e.nx), y = int((c / e.nx) % e.ny), z = int(c / (e.nx * e.ny));
-    const int zz = z + kC[q][2];
+    int zz = z + kC[q][2];
+    if (zp) zz = (zz + e.nz) % e.nz;
     REQUIRE(zz >= 0);
     REQUIRE(zz < e.nz);
     const auto nb = e.index((x + kC[q][0] + e.nx) % e.nx, (y + kC[q][1] + e.ny) % e.ny, zz);
@@ -120,7 +124,8 @@ void check_links(Setup& s, double tol = 1e-9) {
         const auto c = e.index(x, y, z);
         if (flags[std::size_t(c)] != cell_fluid) continue;
         for (int q = 1; q < 19; ++q) {
-          const int zz = z + kC[q][2];
+          int zz = z + kC[q][2];
+          if (zp) zz = (zz + e.nz) % e.nz;
           if (zz < 0 || zz >= e.nz) continue;
           const auto nb = e.index((x + kC[q][0] + e.nx) % e.nx, (y + kC[q][1] + e.ny) % e.ny, zz);
           if (flags[std::size_t(nb)] == cell_solid && !(bits[std::size_t(c)] & (1u << q)))
@@ -160,6 +165,65 @@ TEST_CASE("solid cells of a sphere and of a fluid-filled shell match the winding
     CHECK(s.cpl.stats().solid_cells == solid);
     if (variant == 1) CHECK(enclosed > 100); // the enclosed fluid exists
     check_links(s);
+  }
+}
+
+TEST_CASE("a sphere across any periodic seam has the links and solid cells of the same sphere "
+          "inside the box") {
+  // Fully periodic 16 x 14 x 12 box; the same sphere shifted by whole lattice vectors: inside,
+  // across x = 0, y = 0, z = 0, across the far faces and across the corner (all three seams),
+  // with nodes unwrapped (outside [0, n) in every direction). Its solid cells and links must
+  // be the interior ones shifted, cell for cell and link for link.
+  const int nx = 16, ny = 14, nz = 12;
+  const std::array<double, 3> c0{8.37, 7.21, 6.13};
+  struct Result {
+    std::vector<std::uint8_t> flags;
+    std::vector<std::pair<std::int64_t, int>> links;
+    std::size_t solid = 0;
+  };
+  auto run = [&](std::array<int, 3> d) {
+    Setup s(nx, ny, nz, BounceBackParams{}, true);
+    s.bodies.push_back(std::make_unique<RigidSphere>(
+        "s", std::array<double, 3>{c0[0] + d[0], c0[1] + d[1], c0[2] + d[2]}, 3.9, 3));
+    s.bind();
+    s.cpl.update_geometry({0, 1.0, 1}, s.links);
+    check_links(s);
+    Result r;
+    const auto flags = s.fluid.fields().flags;
+    const auto e = s.fluid.extent();
+    // back to the interior position: cell (x, y, z) of the shifted run is (x - d) of the first
+    auto back = [&](std::int64_t c) {
+      const int x = int(c % nx), y = int((c / nx) % ny), z = int(c / (nx * ny));
+      return e.index(((x - d[0]) % nx + nx) % nx, ((y - d[1]) % ny + ny) % ny,
+                     ((z - d[2]) % nz + nz) % nz);
+    };
+    r.flags.assign(flags.size(), 0);
+    for (std::size_t c = 0; c < flags.size(); ++c)
+      r.flags[std::size_t(back(std::int64_t(c)))] = flags[c];
+    for (std::size_t l = 0; l < s.links.size(); ++l)
+      r.links.emplace_back(back(s.links.cell[l]), int(s.links.q[l]));
+    std::sort(r.links.begin(), r.links.end());
+    r.solid = s.cpl.stats().solid_cells;
+    return r;
+  };
+  const Result inside = run({0, 0, 0});
+  {
+    Setup s(nx, ny, nz, BounceBackParams{}, true);
+    s.bodies.push_back(std::make_unique<RigidSphere>("s", c0, 3.9, 3));
+    s.bind();
+    s.cpl.update_geometry({0, 1.0, 1}, s.links);
+    CHECK(winding_mismatches(s) == 0);
+  }
+  REQUIRE(inside.solid > 200);
+  REQUIRE(inside.links.size() > 1000);
+  for (const auto& d : std::vector<std::array<int, 3>>{
+           {-8, 0, 0}, {0, -7, 0}, {0, 0, -6}, {8, 7, 6}, {-8, -7, -6}, {40, -21, 30}}) {
+    INFO("shift (" << d[0] << ", " << d[1] << ", " << d[2] << ")");
+    const Result r = run(d);
+    CHECK(r.solid == inside.solid);
+    CHECK(r.links.size() == inside.links.size());
+    CHECK(r.flags == inside.flags);
+    CHECK(r.links == inside.links);
   }
 }
 

@@ -81,6 +81,10 @@ public:
   virtual ~Fluid() = default;
   virtual std::string_view model() const = 0;
   virtual GridExtent extent() const = 0;
+  /// Whether the lattice is periodic in z as well (no flat walls): a coupling then wraps
+  /// cells and links across z = 0 and z = nz - 1 as it does in x and y. x and y are always
+  /// periodic.
+  virtual bool periodic_z() const { return false; }
 
   /// Lattice velocity set: number of directions and the vectors (for the coupling's link search).
   virtual int directions() const = 0;

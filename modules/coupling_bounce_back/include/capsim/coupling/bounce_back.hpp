@@ -104,10 +104,11 @@
 // YAML
 //   coupling: {model: bounce_back, average_two_steps: true}
 //
-// Restrictions: D3Q19 fluids only (the 18 link directions are the 9 line families). A closed
-//   surface must stay inside z in [-1/2, nz - 1/2] (the flat walls); an open surface must span
-//   the periodic x-y box. Walls or z-periodicity of the fluid are not visible through the Fluid
-//   interface: an open surface (substrate) needs the bottom wall of the fluid below it.
+// Restrictions: D3Q19 fluids only (the 18 link directions are the 9 line families). x and y
+//   are periodic, z too when Fluid::periodic_z() says so: a body may sit across any periodic
+//   seam (nodes unwrapped, cells wrapped into the box). With flat walls a closed surface must
+//   stay inside z in [-1/2, nz - 1/2]; an open surface must span the periodic x-y box and
+//   needs the bottom wall of the fluid below it.
 //
 // Refused (before anything is rasterised or run)
 //   At every geometry update, NumericalInstability naming the body, node, position and step: a

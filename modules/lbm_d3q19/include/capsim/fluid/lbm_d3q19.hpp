@@ -92,6 +92,8 @@ public:
   // --- Fluid ----------------------------------------------------------------------------
   std::string_view model() const override { return "lbm_d3q19"; }
   GridExtent extent() const override { return {nx_, ny_, nz_}; }
+  /// True with both walls off.
+  bool periodic_z() const override { return z_periodic_; }
   int directions() const override { return Q; }
   std::span<const int> direction(int q) const override;
   double weight(int q) const override;
