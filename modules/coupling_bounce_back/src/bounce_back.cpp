@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <type_traits>
 #include <utility>
 
@@ -58,6 +59,11 @@ double volume_change(const BodyState& body, const Compartment& compartment) {
 } // namespace detail
 
 namespace {
+
+/// Radius of the sphere of volume v, (3 v/(4 pi))^(1/3).
+double equivalent_radius(double v) {
+  return std::cbrt(3.0 * v / (4.0 * std::numbers::pi));
+}
 
 // The breathing check (GrowthWatch): shortest run of rising windows that fires, and the
 // largest ratio of the log-factors of its last windows (a linear mode's are within +-3 %).
@@ -405,6 +411,12 @@ std::array<double, 3> BounceBack::body_force(std::size_t b) const {
 std::size_t BounceBack::body_links(std::size_t b) const {
   return impl_->bodies.at(b).links;
 }
+double BounceBack::body_solid_volume(std::size_t b) const {
+  return double(impl_->bodies.at(b).solid.size());
+}
+double BounceBack::body_equivalent_radius(std::size_t b) const {
+  return equivalent_radius(body_solid_volume(b));
+}
 
 std::array<double, 3> BounceBack::momentum_in_transit() const {
   std::array<double, 3> p{};
@@ -439,6 +451,8 @@ void BounceBack::observe(Observables& out) const {
     out.add(b + ".fy", "m*dx/dt^2", body.force[1]);
     out.add(b + ".fz", "m*dx/dt^2", body.force[2]);
     out.add(b + ".links", "1", double(body.links));
+    out.add(b + ".solid_volume", "dx^3", double(body.solid.size()));
+    out.add(b + ".equivalent_radius", "dx", equivalent_radius(double(body.solid.size())));
     for (const auto& c : body.compartments) {
       const std::string v = b + "." + body.elastic->surfaces()[c.surface].name;
       out.add(v + "_volume_change", "1", volume_change(body, c));
@@ -472,6 +486,13 @@ void BounceBack::report(GroupReport& g, const Units&) const {
   g.ok("coupling_links", double(stats_.links),
        fmt::format("bounce-back links over {} body nodes ({} solid cells)", nodes,
                    stats_.solid_cells));
+  // Hydrodynamic size: known once the first geometry update has classified the cells.
+  if (!state.first)
+    for (std::size_t b = 0; b < state.bodies.size(); ++b)
+      g.ok(state.bodies[b].elastic->name() + ".R_eq", body_equivalent_radius(b),
+           fmt::format("equivalent sphere radius (3 V/(4 pi))^(1/3) [dx] of the body's solid "
+                       "volume on the lattice, V = {} cells",
+                       state.bodies[b].solid.size()));
   const double ma = state.max_wall_speed / std::sqrt(kCs2);
   if (ma > 0.1)
     g.warn("Ma_wall", ma, "largest wall Mach number |u_w|/c_s on a link",

@@ -10,8 +10,11 @@
 
 #include <catch2/catch.hpp>
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -225,6 +228,85 @@ TEST_CASE("a sphere across any periodic seam has the links and solid cells of th
     CHECK(r.flags == inside.flags);
     CHECK(r.links == inside.links);
   }
+}
+
+TEST_CASE("solid volume and equivalent radius of a sphere converge to the sphere's with R") {
+  // The solid volume is the number of cell centres inside the triangulated sphere: a lattice
+  // point count, whose mean over the body's position in the cell is the polyhedron's volume
+  // V_p exactly and whose scatter is the staircase error (for a sphere ~ R, relative ~
+  // R^-2). V_p itself is below 4/3 pi R^3 by the mesh's deficit (level 4 icosphere: 0.216 %).
+  constexpr int kPositions = 24;
+  double rms_prev = 1, rms_first = 0;
+  for (const double R : {3.0, 6.0, 12.0}) {
+    const int n = int(2 * R) + 6;
+    double sum = 0, sum2 = 0, vpoly = 0, rsum = 0, worst = 0;
+    for (int k = 0; k < kPositions; ++k) {
+      // fixed quasi-random offsets in the cell (golden-ratio sequence)
+      const double f[3] = {std::fmod(0.5 + k * 0.6180339887, 1.0),
+                           std::fmod(0.5 + k * 0.7548776662, 1.0),
+                           std::fmod(0.5 + k * 0.5698402910, 1.0)};
+      Setup s(n, n, n);
+      const double c = n / 2;
+      s.bodies.push_back(std::make_unique<RigidSphere>(
+          "s", std::array<double, 3>{c + f[0], c + f[1], c + f[2]}, R, 4));
+      s.bind();
+      s.cpl.update_geometry({0, 1.0, 1}, s.links);
+      const double v = s.cpl.body_solid_volume(0);
+      REQUIRE(v == double(s.cpl.stats().solid_cells));
+      CHECK(s.cpl.body_equivalent_radius(0) ==
+            Approx(std::cbrt(3 * v / (4 * std::numbers::pi))).epsilon(1e-15));
+      Observables obs;
+      s.cpl.observe(obs);
+      auto observed = [&](const std::string& name) {
+        const auto& names = obs.names();
+        const auto it = std::find(names.begin(), names.end(), name);
+        REQUIRE(it != names.end());
+        return obs.values()[std::size_t(it - names.begin())];
+      };
+      CHECK(observed("s.solid_volume") == v);
+      CHECK(observed("s.equivalent_radius") == s.cpl.body_equivalent_radius(0));
+      GroupReport g;
+      s.cpl.report(g, Units::paper());
+      REQUIRE(g.find("s.R_eq"));
+      CHECK(g.find("s.R_eq")->value == s.cpl.body_equivalent_radius(0));
+      if (k == 0) {
+        const NodeSet& nodes = s.bodies[0]->nodes();
+        const auto& faces = s.bodies[0]->surfaces()[0].faces;
+        for (std::size_t t = 0; t + 2 < faces.size(); t += 3) {
+          const auto a = std::size_t(faces[t]), b = std::size_t(faces[t + 1]),
+                     d = std::size_t(faces[t + 2]);
+          const double ax = nodes.x[a] - c, ay = nodes.y[a] - c, az = nodes.z[a] - c;
+          const double bx = nodes.x[b] - c, by = nodes.y[b] - c, bz = nodes.z[b] - c;
+          const double dx = nodes.x[d] - c, dy = nodes.y[d] - c, dz = nodes.z[d] - c;
+          vpoly +=
+              (ax * (by * dz - bz * dy) - ay * (bx * dz - bz * dx) + az * (bx * dy - by * dx)) /
+              6.0;
+        }
+      }
+      sum += v;
+      sum2 += v * v;
+      rsum += s.cpl.body_equivalent_radius(0);
+      worst = std::max(worst, std::abs(v / vpoly - 1));
+    }
+    const double mean = sum / kPositions;
+    const double rms = std::sqrt(std::max(0.0, sum2 / kPositions - mean * mean)) / vpoly;
+    const double vsphere = 4.0 / 3.0 * std::numbers::pi * R * R * R;
+    std::cout << fmt::format("solid volume R = {}: mean {:.2f} cells, polyhedron {:.2f}, sphere "
+                             "{:.2f}; mean - V_p {:+.3f} %, rms {:.3f} %, worst {:.3f} %, "
+                             "mean R_eq {:.4f}\n",
+                             R, mean, vpoly, vsphere, 100 * (mean / vpoly - 1), 100 * rms,
+                             100 * worst, rsum / kPositions);
+    // the mesh deficit of a level 4 icosphere, independent of R
+    CHECK(vpoly / vsphere - 1 == Approx(-0.00216).margin(1e-5));
+    // the mean is the polyhedron's volume within the sampling error of the mean
+    CHECK(std::abs(mean / vpoly - 1) < 3 * rms / std::sqrt(kPositions - 1.0) + 1e-12);
+    // the staircase scatter shrinks with R
+    CHECK(rms < rms_prev);
+    if (rms_first == 0) rms_first = rms;
+    rms_prev = rms;
+  }
+  // relative scatter ~ R^-2: from R = 3 to 12 (x4), at least a factor 8 (observed order > 1.5)
+  CHECK(rms_first / rms_prev > 8);
 }
 
 TEST_CASE("degenerate placements: nodes on lattice lines and cell centres on the surface") {

@@ -231,6 +231,11 @@ public:
   std::array<double, 3> body_force(std::size_t b) const;
   /// Links of the last geometry update that belong to body b.
   std::size_t body_links(std::size_t b) const;
+  /// Solid volume of body b on the lattice: its solid cells after the last geometry update
+  /// [dx^3] (a fluid-filled shell: the cells of the shell material only).
+  double body_solid_volume(std::size_t b) const;
+  /// Radius of the sphere of that volume, (3 V/(4 pi))^(1/3) [dx].
+  double body_equivalent_radius(std::size_t b) const;
   /// Momentum the fluid has given up but the bodies have not received yet (the half step of
   /// the two-step average and the impulses of covered/uncovered cells waiting for the next
   /// force phase). Fluid + bodies + this is conserved exactly.
