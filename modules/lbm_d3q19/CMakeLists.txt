@@ -1,6 +1,6 @@
 # Module lbm_d3q19: D3Q19 BGK lattice-Boltzmann fluid (capsim::lbm_d3q19).
 capsim_add_module(lbm_d3q19
-  SOURCES src/lbm_d3q19.cpp src/benchmark.cpp
+  SOURCES src/lbm_d3q19.cpp src/initial_flow.cpp src/benchmark.cpp
   REGISTER register_lbm_d3q19
   HEADERS capsim/fluid/lbm_d3q19.hpp)
 

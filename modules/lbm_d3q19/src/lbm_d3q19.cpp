@@ -18,6 +18,7 @@
 #include <capsim/fluid/lbm_d3q19.hpp>
 
 #include "d3q19_kernel.hpp"
+#include "initial_flow.hpp"
 
 #include <capsim/core/error.hpp>
 #include <capsim/core/registry.hpp>
@@ -65,6 +66,8 @@ ParamValue value_of(const LbmD3Q19Params& p, const std::string& name) {
   if (name == "body_force") return p.body_force;
   if (name == "mach_warning") return p.mach_warning;
   if (name == "velocity_limit") return p.velocity_limit;
+  if (name == "initial_flow") return p.initial_flow;
+  if (name == "initial_velocity") return p.initial_velocity;
   CAPSIM_CHECK(false, "lbm_d3q19: schema key without a parameter: " + name);
   return 0.0;
 }
@@ -96,6 +99,12 @@ Schema LbmD3Q19::schema() {
          "the run stops (NumericalInstability) when a cell's |u| exceeds this: the lattice "
          "cannot represent it (default c_s, Ma = 1)",
          true, false);
+  s.choice("initial_flow", "rest", {"rest", "uniform", "couette", "poiseuille"},
+           "initial state: rest; uniform (initial_velocity everywhere); couette (the linear "
+           "profile of the moving top wall); poiseuille (the steady profile of body_force and "
+           "the walls); couette/poiseuille start from the lattice's steady populations");
+  s.vec3("initial_velocity", {0.0, 0.0, 0.0}, -inf, inf, "dx/dt",
+         "velocity everywhere at step 0 with initial_flow: uniform");
   return s;
 }
 
@@ -117,6 +126,7 @@ void validate(const LbmD3Q19Params& p) {
   if (p.top_wall_velocity != 0.0 && !p.top_wall)
     throw ConfigError(key(p, "top_wall_velocity"), fmt::format("{}", p.top_wall_velocity), "0",
                       "dx/dt", "the top wall is off");
+  lbm::validate_initial_flow(p);
 }
 
 // Signed offset of the neighbour in direction q in the padded grid.
@@ -418,6 +428,8 @@ LbmD3Q19Params LbmD3Q19Params::from(const ParamSet& p, const std::string& key_pa
   r.body_force = p.vec3("body_force");
   r.mach_warning = p.real("mach_warning");
   r.velocity_limit = p.real("velocity_limit");
+  r.initial_flow = p.text("initial_flow");
+  r.initial_velocity = p.vec3("initial_velocity");
   r.key_path = key_path;
   return r;
 }
@@ -451,6 +463,7 @@ LbmD3Q19::LbmD3Q19(const LbmD3Q19Params& params)
   flags_.assign(cells, cell_fluid);
   regions_.assign(cells, 0);
   add_.assign(1, 0.0);
+  if (params_.initial_flow != "rest") set_initial_flow();
 }
 
 std::span<const int> LbmD3Q19::direction(int q) const {
@@ -902,11 +915,14 @@ void LbmD3Q19::groups(const LbmD3Q19Params& p, GroupReport& g, const Units& unit
   const auto& F = p.body_force;
   const double fmag = std::sqrt(F[0] * F[0] + F[1] * F[1] + F[2] * F[2]);
   const double u_force = fmag / p.rho0 * H * H / (8.0 * nu);
-  const double U = std::max(std::abs(p.top_wall_velocity), u_force);
+  const auto& u0 = p.initial_velocity;
+  const double u_init = std::sqrt(u0[0] * u0[0] + u0[1] * u0[1] + u0[2] * u0[2]);
+  const double U = std::max({std::abs(p.top_wall_velocity), u_force, u_init});
   const double ma = U / cs;
-  const std::string how =
-      fmt::format("max(|V_w| = {:.3g}, |F|/rho0 H^2/(8 nu) = {:.3g}) / c_s, H = nz = {}",
-                  std::abs(p.top_wall_velocity), u_force, nz);
+  const std::string how = fmt::format(
+      "max(|V_w| = {:.3g}, |F|/rho0 H^2/(8 nu) = {:.3g}, |initial_velocity| = {:.3g}) / c_s, "
+      "H = nz = {}",
+      std::abs(p.top_wall_velocity), u_force, u_init, nz);
   if (ma > p.mach_warning)
     g.warn("Ma", ma, "Mach number " + how,
            fmt::format("Ma > {}: compressibility errors grow as Ma^2 and BGK may go unstable; "
@@ -936,7 +952,8 @@ void register_lbm_d3q19(Registry& registry) {
   info.schema = LbmD3Q19::schema();
   info.schema.time_scaling("top_wall_velocity", 1)
       .time_scaling("top_wall_start_step", -1)
-      .time_scaling("body_force", 1);
+      .time_scaling("body_force", 1)
+      .time_scaling("initial_velocity", 1);
   info.properties = [](const ParamSet& p) {
     return Properties{{"wall_bottom_z", -0.5},
                       {"wall_top_z", double(p.integer("nz")) - 0.5},
@@ -960,7 +977,11 @@ void register_lbm_d3q19(Registry& registry) {
     return z;
   };
   info.groups = [](const ParamSet& p, const Units& units, GroupReport& g) {
-    LbmD3Q19::groups(LbmD3Q19Params::from(p), g, units);
+    // `capsim check` builds no fluid: the cross-checks of the constructor run here too.
+    const LbmD3Q19Params params =
+        LbmD3Q19Params::from(p, p.path().empty() ? std::string("fluid") : p.path());
+    validate(params);
+    LbmD3Q19::groups(params, g, units);
   };
   info.doc =
       "D3Q19 lattice-Boltzmann BGK fluid (Qian et al. 1992), lattice units dx = dt = 1.\n"

@@ -185,4 +185,54 @@ inline double order(const Result& a, const Result& b) {
   return std::log(a.error / b.error) / std::log(double(b.resolution) / a.resolution);
 }
 
+/// Spin-up of a channel flow (initial_flow): steps until max_z |u - u_steady| / u_scale falls
+/// below `tol`, started from rest and from the profile (initial_flow: couette or poiseuille).
+/// kind "couette": top wall at V = 1e-3; "poiseuille": body force for a centre-line velocity
+/// of 1e-3 (the top wall at rest). u_steady is the lattice's exact steady profile
+/// (docs/validation/fluid.md secs. 1-2). error = the deviation from the profile after the
+/// run from the profile (same step count as the spin-up from rest), extra = steps from the
+/// profile to tol (0 when it starts within tol). Result.steps: steps from rest to tol.
+inline Result spin_up(const std::string& kind, int H, double tau, double tol = 1e-3) {
+  const double nu = (tau - 0.5) / 3.0;
+  const double V = kind == "couette" ? 1e-3 : 0.0;
+  const double g = kind == "poiseuille" ? 8.0e-3 * nu / (double(H) * H) : 0.0;
+  const double scale = 1e-3;
+  auto params = [&](bool from_profile) {
+    return LbmD3Q19Params{.nx = 1,
+                          .ny = 1,
+                          .nz = H,
+                          .tau = tau,
+                          .top_wall_velocity = V,
+                          .body_force = {g, 0, 0},
+                          .initial_flow = from_profile ? kind : std::string("rest")};
+  };
+  const LbmD3Q19 reference(params(true));
+  auto deviation = [&](const LbmD3Q19& f) {
+    const auto u = f.fields().ux;
+    double d = 0;
+    for (int z = 0; z < H; ++z)
+      d = std::max(d, std::abs(u[std::size_t(z)] - reference.initial_velocity_at(z)[0]) / scale);
+    return d;
+  };
+  Result r{"spinup_" + kind, H, tau};
+  const double t0 = now_s();
+  LbmD3Q19 rest(params(false));
+  const std::int64_t cap = 10 * settle_steps(H, tau);
+  while (deviation(rest) >= tol && r.steps < cap) {
+    run_steps(rest, r.steps, 1);
+    ++r.steps;
+  }
+  r.seconds = now_s() - t0;
+  LbmD3Q19 start(params(true));
+  std::int64_t n = 0;
+  while (deviation(start) >= tol && n < cap) {
+    run_steps(start, n, 1);
+    ++n;
+  }
+  r.extra = double(n);
+  run_steps(start, n, r.steps - n);
+  r.error = deviation(start);
+  return r;
+}
+
 } // namespace capsim::lbm_cases

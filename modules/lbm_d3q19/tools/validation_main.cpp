@@ -1,6 +1,7 @@
 // capsim_lbm_validation: runs the fluid validation cases over a range of resolutions and
 // writes one CSV row per run (case, resolution, tau, error, seconds, steps, extra) to stdout.
 //   capsim_lbm_validation [--full] > fluid_validation.csv
+//   capsim_lbm_validation spinup      (the initial_flow spin-up table, docs sec. 8; not plotted)
 // then:  /usr/bin/python3 modules/lbm_d3q19/tools/plot_validation.py fluid_validation.csv
 //          docs/validation/fluid_error_vs_time.png
 #include "lbm_cases.hpp"
@@ -19,6 +20,16 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   };
   const std::initializer_list<int> channel = {8, 16, 32, 64};
+  auto spinup = [&] {
+    for (const char* kind : {"couette", "poiseuille"})
+      for (double tau : {0.6, 1.0})
+        for (int H : channel)
+          row(spin_up(kind, H, tau));
+  };
+  if (argc > 1 && std::strcmp(argv[1], "spinup") == 0) {
+    spinup();
+    return 0;
+  }
   for (double tau : {0.6, 1.0, 1.5})
     for (int H : channel)
       row(couette_steady(H, tau));

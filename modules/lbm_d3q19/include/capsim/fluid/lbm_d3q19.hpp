@@ -19,6 +19,16 @@
 //       momentum to the solid   = (f*_q(x, t) + f_qbar(x, t + 1)) c_q
 //   (f* is post-collision). Walls sit half-way between nodes (mid-grid bounce-back).
 //
+// Initial state (initial_flow): rest (equilibrium at rho0, u = 0); uniform (equilibrium at
+//   initial_velocity); couette (u_x = V (z + 1/2)/nz, V = top_wall_velocity, walls on and the
+//   top wall moving from step 0); poiseuille (the steady flow of body_force and the walls,
+//   u = V z'/H + g z'(H - z')/(2 nu) + g (16 Lambda - 3)/(24 nu), z' = z + 1/2, H = nz,
+//   g = F/rho0, Lambda = (tau - 1/2)^2: the lattice's own steady solution, BGK slip
+//   included). couette and poiseuille start from the exact steady populations of the lattice
+//   (equilibrium, Guo source and every non-equilibrium term of the discrete steady solution,
+//   the Chapman-Enskog -3 w tau c_x c_z u' among them), so the shear stress is the steady one
+//   from step 0 and the profile stays steady to round-off. See docs/modules/lbm_d3q19.md.
+//
 // Parameters: LbmD3Q19::schema() is their one description (key, type, default, range, unit,
 // meaning), checked for scene files and for an LbmD3Q19Params filled in C++ alike;
 // `capsim modules lbm_d3q19` prints it and docs/modules/lbm_d3q19.md shows it as a table
@@ -28,6 +38,8 @@
 // YAML
 //   fluid: {model: lbm_d3q19, nx: 70, ny: 40, nz: 46, tau: 1.0, top_wall_velocity: 1.0e-4,
 //   top_wall_start_step: 150000}
+//   fluid: {model: lbm_d3q19, nx: 70, ny: 40, nz: 46, top_wall_velocity: 1.0e-4,
+//   initial_flow: couette}      # the shear cell already sheared at step 0
 //
 // Implementation: pull (reversed-propagation) scheme, two lattices A/B swapped every step,
 // structure of arrays (19 q-major blocks of a padded grid with one ghost layer on every side),
@@ -71,7 +83,11 @@ struct LbmD3Q19Params {
   Vec3 body_force{0.0, 0.0, 0.0};
   double mach_warning = 0.1;
   double velocity_limit = 0.5773502691896258; ///< c_s: |u| above it stops the run
-  std::string key_path = "fluid";             ///< prefix of ConfigError key paths
+  /// Initial state: "rest", "uniform" (initial_velocity), "couette" (the linear profile of the
+  /// moving top wall), "poiseuille" (the steady profile of body_force and the walls).
+  std::string initial_flow = "rest";
+  Vec3 initial_velocity{0.0, 0.0, 0.0}; ///< initial_flow "uniform" only
+  std::string key_path = "fluid";       ///< prefix of ConfigError key paths
 
   /// Reads a ParamSet validated against LbmD3Q19::schema().
   static LbmD3Q19Params from(const ParamSet& p, const std::string& key_path = "fluid");
@@ -82,7 +98,8 @@ public:
   static constexpr int Q = 19;
 
   /// Validates (ConfigError naming "<key_path>.<key>") and allocates; the state is the
-  /// equilibrium at rest with density rho0 everywhere.
+  /// initial flow of params.initial_flow (default: the equilibrium at rest with density rho0
+  /// everywhere).
   explicit LbmD3Q19(const LbmD3Q19Params& params);
 
   static Schema schema();
@@ -136,6 +153,9 @@ public:
   void check_finite(std::int64_t step) const;
   /// Post-collision population q of cell (x, y, z) (tests, diagnostics).
   double population(int q, int x, int y, int z) const;
+  /// Velocity of the initial flow at height z (cell centre z, any z for the profiles), as
+  /// params().initial_flow defines it [dx/dt].
+  Vec3 initial_velocity_at(double z) const;
 
 private:
   std::size_t pad_index(int x, int y, int z) const {
@@ -149,6 +169,9 @@ private:
   /// reader of the fields: fields(), observe(), find_non_finite(), reinitialise(), and by
   /// cell_flags() (the refresh uses the flags of the last update).
   void refresh_fields() const;
+  /// Writes the initial flow of params_.initial_flow into both lattices and the fields
+  /// (constructor; src/initial_flow.cpp).
+  void set_initial_flow();
 
   LbmD3Q19Params params_;
   int nx_, ny_, nz_;
