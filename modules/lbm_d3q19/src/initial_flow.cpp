@@ -173,10 +173,11 @@ void LbmD3Q19::set_initial_flow() {
   double f[Q];
   for (int z = -1; z <= nz_; ++z) {
     const int zc = z < 0 ? 0 : (z >= nz_ ? nz_ - 1 : z);
-    steady_populations(params_, double(zc), f);
-    if (params_.initial_flow == "uniform")
+    if (params_.initial_flow == "uniform") // no gradient: the equilibrium
       k::equilibrium(params_.rho0, params_.initial_velocity[0], params_.initial_velocity[1],
                      params_.initial_velocity[2], f);
+    else
+      steady_populations(params_, double(zc), f);
     for (auto& lattice : f_)
       for (int q = 0; q < Q; ++q) {
         double* layer = lattice.data() + std::size_t(q) * block_ + pad_index(-1, -1, z);
