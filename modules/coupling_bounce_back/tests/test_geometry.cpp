@@ -175,58 +175,72 @@ TEST_CASE("a sphere across any periodic seam has the links and solid cells of th
           "inside the box") {
   // Fully periodic 16 x 14 x 12 box; the same sphere shifted by whole lattice vectors: inside,
   // across x = 0, y = 0, z = 0, across the far faces and across the corner (all three seams),
-  // with nodes unwrapped (outside [0, n) in every direction). Its solid cells and links must
-  // be the interior ones shifted, cell for cell and link for link.
+  // with nodes unwrapped (outside [0, n) in every direction). Its solid cells, links and (for
+  // a fluid-filled shell) the region labels of the fluid it encloses must be the interior
+  // ones shifted, cell for cell and link for link.
   const int nx = 16, ny = 14, nz = 12;
   const std::array<double, 3> c0{8.37, 7.21, 6.13};
   struct Result {
     std::vector<std::uint8_t> flags;
+    std::vector<std::uint16_t> regions;
     std::vector<std::pair<std::int64_t, int>> links;
     std::size_t solid = 0;
+    std::int64_t enclosed = 0;
   };
-  auto run = [&](std::array<int, 3> d) {
-    Setup s(nx, ny, nz, BounceBackParams{}, true);
-    s.bodies.push_back(std::make_unique<RigidSphere>(
-        "s", std::array<double, 3>{c0[0] + d[0], c0[1] + d[1], c0[2] + d[2]}, 3.9, 3));
-    s.bind();
-    s.cpl.update_geometry({0, 1.0, 1}, s.links);
-    check_links(s);
-    Result r;
-    const auto flags = s.fluid.fields().flags;
-    const auto e = s.fluid.extent();
-    // back to the interior position: cell (x, y, z) of the shifted run is (x - d) of the first
-    auto back = [&](std::int64_t c) {
-      const int x = int(c % nx), y = int((c / nx) % ny), z = int(c / (nx * ny));
-      return e.index(((x - d[0]) % nx + nx) % nx, ((y - d[1]) % ny + ny) % ny,
-                     ((z - d[2]) % nz + nz) % nz);
+  for (const double inner : {0.0, 2.4}) {
+    auto run = [&](std::array<int, 3> d) {
+      Setup s(nx, ny, nz, BounceBackParams{}, true);
+      s.bodies.push_back(std::make_unique<RigidSphere>(
+          "s", std::array<double, 3>{c0[0] + d[0], c0[1] + d[1], c0[2] + d[2]}, 3.9, 3, inner));
+      s.bind();
+      s.cpl.update_geometry({0, 1.0, 1}, s.links);
+      check_links(s);
+      Result r;
+      const auto flags = s.fluid.fields().flags;
+      const auto regions = s.fluid.cell_regions();
+      const auto e = s.fluid.extent();
+      // back to the interior position: cell (x, y, z) of the shifted run is (x - d) of the first
+      auto back = [&](std::int64_t c) {
+        const int x = int(c % nx), y = int((c / nx) % ny), z = int(c / (nx * ny));
+        return e.index(((x - d[0]) % nx + nx) % nx, ((y - d[1]) % ny + ny) % ny,
+                       ((z - d[2]) % nz + nz) % nz);
+      };
+      r.flags.assign(flags.size(), 0);
+      r.regions.assign(flags.size(), 0);
+      for (std::size_t c = 0; c < flags.size(); ++c) {
+        r.flags[std::size_t(back(std::int64_t(c)))] = flags[c];
+        r.regions[std::size_t(back(std::int64_t(c)))] = regions[c];
+      }
+      for (std::size_t l = 0; l < s.links.size(); ++l)
+        r.links.emplace_back(back(s.links.cell[l]), int(s.links.q[l]));
+      std::sort(r.links.begin(), r.links.end());
+      r.solid = s.cpl.stats().solid_cells;
+      r.enclosed = s.cpl.stats().enclosed_cells;
+      return r;
     };
-    r.flags.assign(flags.size(), 0);
-    for (std::size_t c = 0; c < flags.size(); ++c)
-      r.flags[std::size_t(back(std::int64_t(c)))] = flags[c];
-    for (std::size_t l = 0; l < s.links.size(); ++l)
-      r.links.emplace_back(back(s.links.cell[l]), int(s.links.q[l]));
-    std::sort(r.links.begin(), r.links.end());
-    r.solid = s.cpl.stats().solid_cells;
-    return r;
-  };
-  const Result inside = run({0, 0, 0});
-  {
-    Setup s(nx, ny, nz, BounceBackParams{}, true);
-    s.bodies.push_back(std::make_unique<RigidSphere>("s", c0, 3.9, 3));
-    s.bind();
-    s.cpl.update_geometry({0, 1.0, 1}, s.links);
-    CHECK(winding_mismatches(s) == 0);
-  }
-  REQUIRE(inside.solid > 200);
-  REQUIRE(inside.links.size() > 1000);
-  for (const auto& d : std::vector<std::array<int, 3>>{
-           {-8, 0, 0}, {0, -7, 0}, {0, 0, -6}, {8, 7, 6}, {-8, -7, -6}, {40, -21, 30}}) {
-    INFO("shift (" << d[0] << ", " << d[1] << ", " << d[2] << ")");
-    const Result r = run(d);
-    CHECK(r.solid == inside.solid);
-    CHECK(r.links.size() == inside.links.size());
-    CHECK(r.flags == inside.flags);
-    CHECK(r.links == inside.links);
+    INFO("inner radius " << inner);
+    const Result inside = run({0, 0, 0});
+    {
+      Setup s(nx, ny, nz, BounceBackParams{}, true);
+      s.bodies.push_back(std::make_unique<RigidSphere>("s", c0, 3.9, 3, inner));
+      s.bind();
+      s.cpl.update_geometry({0, 1.0, 1}, s.links);
+      CHECK(winding_mismatches(s) == 0);
+    }
+    REQUIRE(inside.solid > 100);
+    REQUIRE(inside.links.size() > 1000);
+    CHECK((inside.enclosed > 20) == (inner > 0));
+    for (const auto& d : std::vector<std::array<int, 3>>{
+             {-8, 0, 0}, {0, -7, 0}, {0, 0, -6}, {8, 7, 6}, {-8, -7, -6}, {40, -21, 30}}) {
+      INFO("shift (" << d[0] << ", " << d[1] << ", " << d[2] << ")");
+      const Result r = run(d);
+      CHECK(r.solid == inside.solid);
+      CHECK(r.enclosed == inside.enclosed);
+      CHECK(r.links.size() == inside.links.size());
+      CHECK(r.flags == inside.flags);
+      CHECK(r.regions == inside.regions);
+      CHECK(r.links == inside.links);
+    }
   }
 }
 
