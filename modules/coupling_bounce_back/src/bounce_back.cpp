@@ -417,6 +417,9 @@ double BounceBack::body_solid_volume(std::size_t b) const {
 double BounceBack::body_equivalent_radius(std::size_t b) const {
   return equivalent_radius(body_solid_volume(b));
 }
+double BounceBack::body_outer_volume(std::size_t b) const {
+  return double(impl_->bodies.at(b).outer_cells);
+}
 
 std::array<double, 3> BounceBack::momentum_in_transit() const {
   std::array<double, 3> p{};
@@ -453,6 +456,10 @@ void BounceBack::observe(Observables& out) const {
     out.add(b + ".links", "1", double(body.links));
     out.add(b + ".solid_volume", "dx^3", double(body.solid.size()));
     out.add(b + ".equivalent_radius", "dx", equivalent_radius(double(body.solid.size())));
+    if (!body.compartments.empty()) {
+      out.add(b + ".outer_volume", "dx^3", double(body.outer_cells));
+      out.add(b + ".outer_radius", "dx", equivalent_radius(double(body.outer_cells)));
+    }
     for (const auto& c : body.compartments) {
       const std::string v = b + "." + body.elastic->surfaces()[c.surface].name;
       out.add(v + "_volume_change", "1", volume_change(body, c));
@@ -488,11 +495,18 @@ void BounceBack::report(GroupReport& g, const Units&) const {
                    stats_.solid_cells));
   // Hydrodynamic size: known once the first geometry update has classified the cells.
   if (!state.first)
-    for (std::size_t b = 0; b < state.bodies.size(); ++b)
-      g.ok(state.bodies[b].elastic->name() + ".R_eq", body_equivalent_radius(b),
+    for (std::size_t b = 0; b < state.bodies.size(); ++b) {
+      const BodyState& body = state.bodies[b];
+      g.ok(body.elastic->name() + ".R_eq", body_equivalent_radius(b),
            fmt::format("equivalent sphere radius (3 V/(4 pi))^(1/3) [dx] of the body's solid "
                        "volume on the lattice, V = {} cells",
-                       state.bodies[b].solid.size()));
+                       body.solid.size()));
+      if (!body.compartments.empty())
+        g.ok(body.elastic->name() + ".R_outer", equivalent_radius(double(body.outer_cells)),
+             fmt::format("equivalent sphere radius [dx] of the cells inside the body's outer "
+                         "surface (solid and enclosed fluid), {} cells",
+                         body.outer_cells));
+    }
   const double ma = state.max_wall_speed / std::sqrt(kCs2);
   if (ma > 0.1)
     g.warn("Ma_wall", ma, "largest wall Mach number |u_w|/c_s on a link",

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -326,11 +327,17 @@ void check_open_surface_spans_box(const BounceBackState& state, BodyState& body,
 /// Classification of one body from its z crossings, column by column: walking down from above,
 /// depth + 1 at a crossing entering solid, - 1 at one leaving it; cells at depth > 0 are solid
 /// (body.raw_solid, before deduplication against other bodies), each with the crossing nearest
-/// to it in its column.
+/// to it in its column. The same walk over the crossings of the surfaces that face outward
+/// alone (not a compartment's) counts the cells inside the body's outer surface
+/// (body.outer_cells: its solid cells and the fluid it encloses).
 void classify_body(const BounceBackState& state, BodyState& body, std::uint16_t body_index,
                    const Columns& cols) {
   body.raw_solid.clear();
+  body.outer_cells = 0;
   if (cols.empty()) return;
+  std::array<bool, 256> inward{}; // surfaces whose fluid side is the fluid they enclose
+  for (const Compartment& c : body.compartments)
+    inward[c.surface] = true;
   const int ncy = cols.Y1 - cols.Y0 + 1;
   sort_by_column(body, std::size_t(cols.ncx) * std::size_t(ncy));
   check_open_surface_spans_box(state, body, cols);
@@ -363,13 +370,26 @@ void classify_body(const BounceBackState& state, BodyState& body, std::uint16_t 
               {state.wrap_cell(X, Y, zc), near->tri, body_index, near->l1, near->l2});
         }
       };
+      int outer_depth = 0, outer_top = top;
+      auto count = [&](int lo, int hi) {
+        if (!state.z_periodic) {
+          lo = std::max(lo, 0);
+          hi = std::min(hi, nz - 1);
+        }
+        if (hi >= lo) body.outer_cells += hi - lo + 1;
+      };
       for (int i = 0; i < n; ++i) {
         if (depth > 0 && z[i].k < top) emit(z[i].k + 1, top, &z[i]);
         top = std::min(top, z[i].k);
         depth += z[i].sign;
         above = &z[i];
+        if (inward[body.tri_surface[std::size_t(z[i].tri)]]) continue;
+        if (outer_depth > 0 && z[i].k < outer_top) count(z[i].k + 1, outer_top);
+        outer_top = std::min(outer_top, z[i].k);
+        outer_depth += z[i].sign;
       }
       if (depth > 0) emit(0, top, nullptr);
+      if (outer_depth > 0) count(0, outer_top);
     }
 }
 

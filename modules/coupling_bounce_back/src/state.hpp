@@ -143,6 +143,7 @@ struct BodyState {
   std::vector<SolidRecord> solid;        // this body's solid cells after the last update
   std::vector<SolidRecord> next_solid;   // work array of the transitions
   std::vector<SolidRecord> static_solid; // raw_solid deduplicated among the static bodies
+  std::int64_t outer_cells = 0;          // cells inside the outer surface (classification)
   bool solid_is_static_solid = false;    // `solid` holds exactly `static_solid`
 
   // Forces and wall velocities: 3 per node, xyz interleaved.

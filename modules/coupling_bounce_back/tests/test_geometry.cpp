@@ -186,7 +186,9 @@ TEST_CASE("a sphere across any periodic seam has the links and solid cells of th
     std::vector<std::pair<std::int64_t, int>> links;
     std::size_t solid = 0;
     std::int64_t enclosed = 0;
+    double outer = 0;
   };
+  double solid_sphere = 0; // solid cells of the sphere without the inner layer
   for (const double inner : {0.0, 2.4}) {
     auto run = [&](std::array<int, 3> d) {
       Setup s(nx, ny, nz, BounceBackParams{}, true);
@@ -216,6 +218,7 @@ TEST_CASE("a sphere across any periodic seam has the links and solid cells of th
       std::sort(r.links.begin(), r.links.end());
       r.solid = s.cpl.stats().solid_cells;
       r.enclosed = s.cpl.stats().enclosed_cells;
+      r.outer = s.cpl.body_outer_volume(0);
       return r;
     };
     INFO("inner radius " << inner);
@@ -230,12 +233,17 @@ TEST_CASE("a sphere across any periodic seam has the links and solid cells of th
     REQUIRE(inside.solid > 100);
     REQUIRE(inside.links.size() > 1000);
     CHECK((inside.enclosed > 20) == (inner > 0));
+    // the cells inside the outer surface: those of the solid sphere of the same surface
+    if (inner == 0) solid_sphere = double(inside.solid);
+    CHECK(inside.outer == solid_sphere);
+    if (inner > 0) CHECK(inside.outer == double(inside.solid) + double(inside.enclosed));
     for (const auto& d : std::vector<std::array<int, 3>>{
              {-8, 0, 0}, {0, -7, 0}, {0, 0, -6}, {8, 7, 6}, {-8, -7, -6}, {40, -21, 30}}) {
       INFO("shift (" << d[0] << ", " << d[1] << ", " << d[2] << ")");
       const Result r = run(d);
       CHECK(r.solid == inside.solid);
       CHECK(r.enclosed == inside.enclosed);
+      CHECK(r.outer == inside.outer);
       CHECK(r.links.size() == inside.links.size());
       CHECK(r.flags == inside.flags);
       CHECK(r.regions == inside.regions);

@@ -236,6 +236,9 @@ public:
   double body_solid_volume(std::size_t b) const;
   /// Radius of the sphere of that volume, (3 V/(4 pi))^(1/3) [dx].
   double body_equivalent_radius(std::size_t b) const;
+  /// Cells inside body b's outer surface at its last classification (its solid cells and the
+  /// fluid it encloses; equal to the solid cells of a body without enclosed fluid) [dx^3].
+  double body_outer_volume(std::size_t b) const;
   /// Momentum the fluid has given up but the bodies have not received yet (the half step of
   /// the two-step average and the impulses of covered/uncovered cells waiting for the next
   /// force phase). Fluid + bodies + this is conserved exactly.
