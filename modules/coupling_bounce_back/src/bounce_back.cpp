@@ -12,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <type_traits>
 #include <utility>
 
@@ -58,6 +59,11 @@ double volume_change(const BodyState& body, const Compartment& compartment) {
 } // namespace detail
 
 namespace {
+
+/// Radius of the sphere of volume v, (3 v/(4 pi))^(1/3).
+double equivalent_radius(double v) {
+  return std::cbrt(3.0 * v / (4.0 * std::numbers::pi));
+}
 
 // The breathing check (GrowthWatch): shortest run of rising windows that fires, and the
 // largest ratio of the log-factors of its last windows (a linear mode's are within +-3 %).
@@ -138,8 +144,10 @@ BodyState bind_body(ElasticBody* b, const BounceBackParams& params) {
   if (body.node_count > 0) {
     const auto [x0, x1] = std::minmax_element(nodes.x.begin(), nodes.x.end());
     const auto [y0, y1] = std::minmax_element(nodes.y.begin(), nodes.y.end());
-    body.extent0_x = *x1 - *x0;
-    body.extent0_y = *y1 - *y0;
+    const auto [z0, z1] = std::minmax_element(nodes.z.begin(), nodes.z.end());
+    body.extent0[0] = *x1 - *x0;
+    body.extent0[1] = *y1 - *y0;
+    body.extent0[2] = *z1 - *z0;
   }
   return body;
 }
@@ -220,6 +228,7 @@ void BounceBack::bind(Fluid& fluid, std::span<ElasticBody* const> bodies) {
   state.fluid = &fluid;
   state.regions = p_.mass_regions ? fluid.cell_regions().data() : nullptr;
   state.extent = fluid.extent();
+  state.z_periodic = fluid.periodic_z();
   state.cells_per_layer = std::int64_t(state.extent.nx) * state.extent.ny;
   state.cell_count = state.cells_per_layer * state.extent.nz;
   for (int q = 0; q < 19; ++q) {
@@ -402,6 +411,15 @@ std::array<double, 3> BounceBack::body_force(std::size_t b) const {
 std::size_t BounceBack::body_links(std::size_t b) const {
   return impl_->bodies.at(b).links;
 }
+double BounceBack::body_solid_volume(std::size_t b) const {
+  return double(impl_->bodies.at(b).solid.size());
+}
+double BounceBack::body_equivalent_radius(std::size_t b) const {
+  return equivalent_radius(body_solid_volume(b));
+}
+double BounceBack::body_outer_volume(std::size_t b) const {
+  return double(impl_->bodies.at(b).outer_cells);
+}
 
 std::array<double, 3> BounceBack::momentum_in_transit() const {
   std::array<double, 3> p{};
@@ -436,6 +454,12 @@ void BounceBack::observe(Observables& out) const {
     out.add(b + ".fy", "m*dx/dt^2", body.force[1]);
     out.add(b + ".fz", "m*dx/dt^2", body.force[2]);
     out.add(b + ".links", "1", double(body.links));
+    out.add(b + ".solid_volume", "dx^3", double(body.solid.size()));
+    out.add(b + ".equivalent_radius", "dx", equivalent_radius(double(body.solid.size())));
+    if (!body.compartments.empty()) {
+      out.add(b + ".outer_volume", "dx^3", double(body.outer_cells));
+      out.add(b + ".outer_radius", "dx", equivalent_radius(double(body.outer_cells)));
+    }
     for (const auto& c : body.compartments) {
       const std::string v = b + "." + body.elastic->surfaces()[c.surface].name;
       out.add(v + "_volume_change", "1", volume_change(body, c));
@@ -469,6 +493,20 @@ void BounceBack::report(GroupReport& g, const Units&) const {
   g.ok("coupling_links", double(stats_.links),
        fmt::format("bounce-back links over {} body nodes ({} solid cells)", nodes,
                    stats_.solid_cells));
+  // Hydrodynamic size: known once the first geometry update has classified the cells.
+  if (!state.first)
+    for (std::size_t b = 0; b < state.bodies.size(); ++b) {
+      const BodyState& body = state.bodies[b];
+      g.ok(body.elastic->name() + ".R_eq", body_equivalent_radius(b),
+           fmt::format("equivalent sphere radius (3 V/(4 pi))^(1/3) [dx] of the body's solid "
+                       "volume on the lattice, V = {} cells",
+                       body.solid.size()));
+      if (!body.compartments.empty())
+        g.ok(body.elastic->name() + ".R_outer", equivalent_radius(double(body.outer_cells)),
+             fmt::format("equivalent sphere radius [dx] of the cells inside the body's outer "
+                         "surface (solid and enclosed fluid), {} cells",
+                         body.outer_cells));
+    }
   const double ma = state.max_wall_speed / std::sqrt(kCs2);
   if (ma > 0.1)
     g.warn("Ma_wall", ma, "largest wall Mach number |u_w|/c_s on a link",

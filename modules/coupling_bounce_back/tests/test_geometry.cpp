@@ -10,8 +10,11 @@
 
 #include <catch2/catch.hpp>
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -69,7 +72,8 @@ struct Setup {
   std::vector<ElasticBody*> ptrs;
   BounceBack cpl;
   BoundaryLinks links;
-  Setup(int nx, int ny, int nz, BounceBackParams p = {}) : fluid(nx, ny, nz), cpl(p) {}
+  Setup(int nx, int ny, int nz, BounceBackParams p = {}, bool z_periodic = false)
+      : fluid(nx, ny, nz, z_periodic), cpl(p) {}
   void bind() {
     ptrs.clear();
     for (auto& b : bodies)
@@ -95,9 +99,11 @@ std::size_t winding_mismatches(const Setup& s) {
 }
 
 // Every fluid cell next to a solid cell has exactly one link per solid neighbour, and every link
-// goes from a fluid to a solid cell with its crossing on the segment.
+// goes from a fluid to a solid cell with its crossing on the segment. In a z-periodic fluid the
+// neighbours wrap in z as in x and y.
 void check_links(Setup& s, double tol = 1e-9) {
   const auto e = s.fluid.extent();
+  const bool zp = s.fluid.periodic_z();
   const auto flags = s.fluid.fields().flags;
   std::vector<std::uint32_t> bits(e.cells(), 0);
   for (std::size_t l = 0; l < s.links.size(); ++l) {
@@ -105,7 +111,8 @@ void check_links(Setup& s, double tol = 1e-9) {
     const int q = s.links.q[l];
     REQUIRE(flags[std::size_t(c)] == cell_fluid);
     const int x = int(c % e.nx), y = int((c / e.nx) % e.ny), z = int(c / (e.nx * e.ny));
-    const int zz = z + kC[q][2];
+    int zz = z + kC[q][2];
+    if (zp) zz = (zz + e.nz) % e.nz;
     REQUIRE(zz >= 0);
     REQUIRE(zz < e.nz);
     const auto nb = e.index((x + kC[q][0] + e.nx) % e.nx, (y + kC[q][1] + e.ny) % e.ny, zz);
@@ -120,7 +127,8 @@ void check_links(Setup& s, double tol = 1e-9) {
         const auto c = e.index(x, y, z);
         if (flags[std::size_t(c)] != cell_fluid) continue;
         for (int q = 1; q < 19; ++q) {
-          const int zz = z + kC[q][2];
+          int zz = z + kC[q][2];
+          if (zp) zz = (zz + e.nz) % e.nz;
           if (zz < 0 || zz >= e.nz) continue;
           const auto nb = e.index((x + kC[q][0] + e.nx) % e.nx, (y + kC[q][1] + e.ny) % e.ny, zz);
           if (flags[std::size_t(nb)] == cell_solid && !(bits[std::size_t(c)] & (1u << q)))
@@ -161,6 +169,166 @@ TEST_CASE("solid cells of a sphere and of a fluid-filled shell match the winding
     if (variant == 1) CHECK(enclosed > 100); // the enclosed fluid exists
     check_links(s);
   }
+}
+
+TEST_CASE("a sphere across any periodic seam has the links and solid cells of the same sphere "
+          "inside the box") {
+  // Fully periodic 16 x 14 x 12 box; the same sphere shifted by whole lattice vectors: inside,
+  // across x = 0, y = 0, z = 0, across the far faces and across the corner (all three seams),
+  // with nodes unwrapped (outside [0, n) in every direction). Its solid cells, links and (for
+  // a fluid-filled shell) the region labels of the fluid it encloses must be the interior
+  // ones shifted, cell for cell and link for link.
+  const int nx = 16, ny = 14, nz = 12;
+  const std::array<double, 3> c0{8.37, 7.21, 6.13};
+  struct Result {
+    std::vector<std::uint8_t> flags;
+    std::vector<std::uint16_t> regions;
+    std::vector<std::pair<std::int64_t, int>> links;
+    std::size_t solid = 0;
+    std::int64_t enclosed = 0;
+    double outer = 0;
+  };
+  double solid_sphere = 0; // solid cells of the sphere without the inner layer
+  for (const double inner : {0.0, 2.4}) {
+    auto run = [&](std::array<int, 3> d) {
+      Setup s(nx, ny, nz, BounceBackParams{}, true);
+      s.bodies.push_back(std::make_unique<RigidSphere>(
+          "s", std::array<double, 3>{c0[0] + d[0], c0[1] + d[1], c0[2] + d[2]}, 3.9, 3, inner));
+      s.bind();
+      s.cpl.update_geometry({0, 1.0, 1}, s.links);
+      check_links(s);
+      Result r;
+      const auto flags = s.fluid.fields().flags;
+      const auto regions = s.fluid.cell_regions();
+      const auto e = s.fluid.extent();
+      // back to the interior position: cell (x, y, z) of the shifted run is (x - d) of the first
+      auto back = [&](std::int64_t c) {
+        const int x = int(c % nx), y = int((c / nx) % ny), z = int(c / (nx * ny));
+        return e.index(((x - d[0]) % nx + nx) % nx, ((y - d[1]) % ny + ny) % ny,
+                       ((z - d[2]) % nz + nz) % nz);
+      };
+      r.flags.assign(flags.size(), 0);
+      r.regions.assign(flags.size(), 0);
+      for (std::size_t c = 0; c < flags.size(); ++c) {
+        r.flags[std::size_t(back(std::int64_t(c)))] = flags[c];
+        r.regions[std::size_t(back(std::int64_t(c)))] = regions[c];
+      }
+      for (std::size_t l = 0; l < s.links.size(); ++l)
+        r.links.emplace_back(back(s.links.cell[l]), int(s.links.q[l]));
+      std::sort(r.links.begin(), r.links.end());
+      r.solid = s.cpl.stats().solid_cells;
+      r.enclosed = s.cpl.stats().enclosed_cells;
+      r.outer = s.cpl.body_outer_volume(0);
+      return r;
+    };
+    INFO("inner radius " << inner);
+    const Result inside = run({0, 0, 0});
+    {
+      Setup s(nx, ny, nz, BounceBackParams{}, true);
+      s.bodies.push_back(std::make_unique<RigidSphere>("s", c0, 3.9, 3, inner));
+      s.bind();
+      s.cpl.update_geometry({0, 1.0, 1}, s.links);
+      CHECK(winding_mismatches(s) == 0);
+    }
+    REQUIRE(inside.solid > 100);
+    REQUIRE(inside.links.size() > 1000);
+    CHECK((inside.enclosed > 20) == (inner > 0));
+    // the cells inside the outer surface: those of the solid sphere of the same surface
+    if (inner == 0) solid_sphere = double(inside.solid);
+    CHECK(inside.outer == solid_sphere);
+    if (inner > 0) CHECK(inside.outer == double(inside.solid) + double(inside.enclosed));
+    for (const auto& d : std::vector<std::array<int, 3>>{
+             {-8, 0, 0}, {0, -7, 0}, {0, 0, -6}, {8, 7, 6}, {-8, -7, -6}, {40, -21, 30}}) {
+      INFO("shift (" << d[0] << ", " << d[1] << ", " << d[2] << ")");
+      const Result r = run(d);
+      CHECK(r.solid == inside.solid);
+      CHECK(r.enclosed == inside.enclosed);
+      CHECK(r.outer == inside.outer);
+      CHECK(r.links.size() == inside.links.size());
+      CHECK(r.flags == inside.flags);
+      CHECK(r.regions == inside.regions);
+      CHECK(r.links == inside.links);
+    }
+  }
+}
+
+TEST_CASE("solid volume and equivalent radius of a sphere converge to the sphere's with R") {
+  // The solid volume is the number of cell centres inside the triangulated sphere: a lattice
+  // point count, whose mean over the body's position in the cell is the polyhedron's volume
+  // V_p exactly and whose scatter is the staircase error (for a sphere ~ R, relative ~
+  // R^-2). V_p itself is below 4/3 pi R^3 by the mesh's deficit (level 4 icosphere: 0.216 %).
+  constexpr int kPositions = 24;
+  double rms_prev = 1, rms_first = 0;
+  for (const double R : {3.0, 6.0, 12.0}) {
+    const int n = int(2 * R) + 6;
+    double sum = 0, sum2 = 0, vpoly = 0, rsum = 0, worst = 0;
+    for (int k = 0; k < kPositions; ++k) {
+      // fixed quasi-random offsets in the cell (golden-ratio sequence)
+      const double f[3] = {std::fmod(0.5 + k * 0.6180339887, 1.0),
+                           std::fmod(0.5 + k * 0.7548776662, 1.0),
+                           std::fmod(0.5 + k * 0.5698402910, 1.0)};
+      Setup s(n, n, n);
+      const double c = n / 2;
+      s.bodies.push_back(std::make_unique<RigidSphere>(
+          "s", std::array<double, 3>{c + f[0], c + f[1], c + f[2]}, R, 4));
+      s.bind();
+      s.cpl.update_geometry({0, 1.0, 1}, s.links);
+      const double v = s.cpl.body_solid_volume(0);
+      REQUIRE(v == double(s.cpl.stats().solid_cells));
+      CHECK(s.cpl.body_equivalent_radius(0) ==
+            Approx(std::cbrt(3 * v / (4 * std::numbers::pi))).epsilon(1e-15));
+      Observables obs;
+      s.cpl.observe(obs);
+      auto observed = [&](const std::string& name) {
+        const auto& names = obs.names();
+        const auto it = std::find(names.begin(), names.end(), name);
+        REQUIRE(it != names.end());
+        return obs.values()[std::size_t(it - names.begin())];
+      };
+      CHECK(observed("s.solid_volume") == v);
+      CHECK(observed("s.equivalent_radius") == s.cpl.body_equivalent_radius(0));
+      GroupReport g;
+      s.cpl.report(g, Units::paper());
+      REQUIRE(g.find("s.R_eq"));
+      CHECK(g.find("s.R_eq")->value == s.cpl.body_equivalent_radius(0));
+      if (k == 0) {
+        const NodeSet& nodes = s.bodies[0]->nodes();
+        const auto& faces = s.bodies[0]->surfaces()[0].faces;
+        for (std::size_t t = 0; t + 2 < faces.size(); t += 3) {
+          const auto a = std::size_t(faces[t]), b = std::size_t(faces[t + 1]),
+                     d = std::size_t(faces[t + 2]);
+          const double ax = nodes.x[a] - c, ay = nodes.y[a] - c, az = nodes.z[a] - c;
+          const double bx = nodes.x[b] - c, by = nodes.y[b] - c, bz = nodes.z[b] - c;
+          const double dx = nodes.x[d] - c, dy = nodes.y[d] - c, dz = nodes.z[d] - c;
+          vpoly +=
+              (ax * (by * dz - bz * dy) - ay * (bx * dz - bz * dx) + az * (bx * dy - by * dx)) /
+              6.0;
+        }
+      }
+      sum += v;
+      sum2 += v * v;
+      rsum += s.cpl.body_equivalent_radius(0);
+      worst = std::max(worst, std::abs(v / vpoly - 1));
+    }
+    const double mean = sum / kPositions;
+    const double rms = std::sqrt(std::max(0.0, sum2 / kPositions - mean * mean)) / vpoly;
+    const double vsphere = 4.0 / 3.0 * std::numbers::pi * R * R * R;
+    std::cout << fmt::format("solid volume R = {}: mean {:.2f} cells, polyhedron {:.2f}, sphere "
+                             "{:.2f}; mean - V_p {:+.3f} %, rms {:.3f} %, worst {:.3f} %, "
+                             "mean R_eq {:.4f}\n",
+                             R, mean, vpoly, vsphere, 100 * (mean / vpoly - 1), 100 * rms,
+                             100 * worst, rsum / kPositions);
+    // the mesh deficit of a level 4 icosphere, independent of R
+    CHECK(vpoly / vsphere - 1 == Approx(-0.00216).margin(1e-5));
+    // the mean is the polyhedron's volume within the sampling error of the mean
+    CHECK(std::abs(mean / vpoly - 1) < 3 * rms / std::sqrt(kPositions - 1.0) + 1e-12);
+    // the staircase scatter shrinks with R
+    CHECK(rms < rms_prev);
+    if (rms_first == 0) rms_first = rms;
+    rms_prev = rms;
+  }
+  // relative scatter ~ R^-2: from R = 3 to 12 (x4), at least a factor 8 (observed order > 1.5)
+  CHECK(rms_first / rms_prev > 8);
 }
 
 TEST_CASE("degenerate placements: nodes on lattice lines and cell centres on the surface") {

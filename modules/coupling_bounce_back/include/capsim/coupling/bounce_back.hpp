@@ -104,10 +104,11 @@
 // YAML
 //   coupling: {model: bounce_back, average_two_steps: true}
 //
-// Restrictions: D3Q19 fluids only (the 18 link directions are the 9 line families). A closed
-//   surface must stay inside z in [-1/2, nz - 1/2] (the flat walls); an open surface must span
-//   the periodic x-y box. Walls or z-periodicity of the fluid are not visible through the Fluid
-//   interface: an open surface (substrate) needs the bottom wall of the fluid below it.
+// Restrictions: D3Q19 fluids only (the 18 link directions are the 9 line families). x and y
+//   are periodic, z too when Fluid::periodic_z() says so: a body may sit across any periodic
+//   seam (nodes unwrapped, cells wrapped into the box). With flat walls a closed surface must
+//   stay inside z in [-1/2, nz - 1/2]; an open surface must span the periodic x-y box and
+//   needs the bottom wall of the fluid below it.
 //
 // Refused (before anything is rasterised or run)
 //   At every geometry update, NumericalInstability naming the body, node, position and step: a
@@ -240,6 +241,14 @@ public:
   std::array<double, 3> body_force(std::size_t b) const;
   /// Links of the last geometry update that belong to body b.
   std::size_t body_links(std::size_t b) const;
+  /// Solid volume of body b on the lattice: its solid cells after the last geometry update
+  /// [dx^3] (a fluid-filled shell: the cells of the shell material only).
+  double body_solid_volume(std::size_t b) const;
+  /// Radius of the sphere of that volume, (3 V/(4 pi))^(1/3) [dx].
+  double body_equivalent_radius(std::size_t b) const;
+  /// Cells inside body b's outer surface at its last classification (its solid cells and the
+  /// fluid it encloses; equal to the solid cells of a body without enclosed fluid) [dx^3].
+  double body_outer_volume(std::size_t b) const;
   /// Momentum the fluid has given up but the bodies have not received yet (the half step of
   /// the two-step average and the impulses of covered/uncovered cells waiting for the next
   /// force phase). Fluid + bodies + this is conserved exactly.
