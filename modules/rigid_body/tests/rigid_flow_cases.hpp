@@ -15,8 +15,7 @@
 //              in a/L neglected).
 //  - terminal: free sphere (neutrally buoyant) under load_force F along x, the fluid under -F/N_f;
 //              the terminal relative velocity U_rel against U_t = F L^3/(N_f 6 pi mu a K(c)).
-// Each returns the error, the steps and the wall time. z of the centre stays off the layers
-// z = 0 and L - 1 (the coupling makes no links across the z boundary, as in run_drag).
+// Each returns the error, the steps and the wall time.
 #pragma once
 
 #include "coupling_cases.hpp"
