@@ -25,6 +25,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 namespace capsim::rbtest {
 
@@ -165,6 +166,48 @@ inline FlowResult run_terminal_velocity(int L, double a, double F = 1e-3,
   r.error = U / r.theory - 1.0;
   r.seconds = seconds_since(t0);
   return r;
+}
+
+/// A free sphere in a channel's Couette flow: a rigid_body sphere (neutrally buoyant, free) at the
+/// midplane of an L^3 box with walls at z = -1/2 (at rest) and z = L - 1/2 (moving at V along x),
+/// x and y periodic, the fluid started from the Couette profile (initial_flow couette). By the
+/// flow's antisymmetry about the midplane the sphere translates at the midplane's fluid velocity
+/// V/2 exactly; in Stokes flow it rotates at half the vorticity, omega_y = gamma_dot/2
+/// (gamma_dot = V/L). The walls (a/h = 2a/L from the centre) and the periodic images slow the
+/// rotation by a little; those corrections are part of the reported error. first: the
+/// translation, second: the rotation; both averaged over the last third of `diffusion_times`
+/// L^2/nu steps.
+inline std::pair<FlowResult, FlowResult> run_couette_free(int L, double a, double V = 0.02,
+                                                          double diffusion_times = 1.0) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const double c = 4.0 * std::numbers::pi * a * a * a / (3.0 * L * L * L);
+  LbmD3Q19Params fp;
+  fp.nx = fp.ny = fp.nz = L;
+  fp.tau = 1.0;
+  fp.top_wall_velocity = V;
+  fp.initial_flow = "couette";
+  Sim s(fp);
+  body::RigidBodyParams p = sphere_at(L, a);
+  p.center[2] = 0.5 * double(L - 1); // the midplane
+  p.motion = BodyMotion::free;
+  auto* b = s.add(std::make_unique<body::RigidBody>("sphere", p));
+  s.start();
+  FlowResult u, w;
+  u.L = w.L = L, u.a = w.a = a, u.c = w.c = c;
+  u.steps = w.steps = settle_steps(L, diffusion_times);
+  double wsum = 0, n = 0;
+  u.measured = run_and_average(s, u.steps, [&] {
+    wsum += b->angular_velocity()[1];
+    n += 1;
+    return b->velocity()[0];
+  });
+  w.measured = wsum / n;
+  u.theory = 0.5 * V;
+  w.theory = 0.5 * V / double(L);
+  u.error = u.measured / u.theory - 1.0;
+  w.error = w.measured / w.theory - 1.0;
+  u.seconds = w.seconds = seconds_since(t0);
+  return {u, w};
 }
 
 } // namespace capsim::rbtest

@@ -43,6 +43,18 @@ TEST_CASE("rigid_body: a free sphere under an applied force reaches the terminal
   CHECK(std::abs(r.error) < 0.09);
 }
 
+// The bounds are the errors measured at a = 3 (docs/validation/rigid_body.md) with a margin of
+// about a third: the translation is exact by symmetry up to the averaging's noise, the rotation
+// carries the coarse sphere's discretisation and the walls' and images' slowing.
+TEST_CASE("rigid_body: a free sphere in a channel's Couette flow translates at V/2 and rotates at "
+          "gamma_dot/2") {
+  const auto [u, w] = run_couette_free(24, 3.0);
+  print("couette translation", u);
+  print("couette rotation", w);
+  CHECK(std::abs(u.error) < 0.0055);
+  CHECK(std::abs(w.error) < 0.015);
+}
+
 // A whole scene from YAML through the registry: checkpoint at step 37, a second system built
 // from the same scene restored from it, both run to step 80: every observable bit for bit.
 TEST_CASE("rigid_body: a scene restarted from a checkpoint continues bit for bit") {
