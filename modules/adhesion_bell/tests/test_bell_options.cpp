@@ -316,6 +316,29 @@ TEST_CASE("neighbour_interval: a pair entering r_cut between searches is seen as
   CHECK(s.a.nodes().fz[0] == Approx(-p.kappa * (9.0 - p.l_eq)).epsilon(1e-14));
 }
 
+TEST_CASE("neighbour_skin: two nodes that each move more than skin/2 toward each other are seen") {
+  // Verlet's rule: a pair beyond r_cut + skin at the search (6.5 > 4 + 2) can come within r_cut
+  // only after one of its nodes has moved more than skin/2. Both move 1.3 (more than skin/2 = 1,
+  // less than the skin): r = 3.9 < r_cut, and the list must have been renewed to see it.
+  BellParams p{};
+  p.k_on = 50;
+  p.k_off = 0;
+  p.neighbour_interval = 1000;
+  p.neighbour_skin = 2.0;
+  Cloud s(p);
+  s.a.add(0, 0, 6.5);
+  s.b.add(0, 0, 0);
+  s.bind();
+  s.step(0);
+  CHECK(s.bell.bond_count() == 0);
+  CHECK(s.bell.pairs_in_range() == 0);
+  s.a.set_position(0, 0, 0, 6.5 - 1.3);
+  s.b.set_position(0, 0, 0, 1.3);
+  s.step(1);
+  CHECK(s.bell.pairs_in_range() == 1);
+  CHECK(s.bell.bond_count() == 1);
+}
+
 TEST_CASE("decision_interval: decisions only at t % N == 0, w_f = 1 - exp(-k_f N dt)") {
   BellParams p{};
   p.k_on = 0.02;
