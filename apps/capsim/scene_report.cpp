@@ -32,7 +32,8 @@ std::vector<std::string> observable_names(const capsim::Registry& reg, const cap
   capsim::io::OutputWriter::observe_all(*sys, 0, obs);
   std::vector<std::string> names = obs.names();
   if (scene.study) // summary.json "study" values the sweep tables read (capsim/io/sweep.hpp)
-    for (const char* k : {"study.mean_velocity", "study.mean_velocity_gamma0_R"})
+    for (const char* k :
+         {"study.mean_velocity", "study.mean_velocity_gamma0_R", "study.slip_ratio"})
       names.emplace_back(k);
   return names;
 }

@@ -107,6 +107,7 @@ void OutputWriter::enable_study(const Registry& registry) {
   study_.floor_z = g.floor;
   study_.gamma_R = g.shear_rate * g.radius;
   study_.gamma0_R = st.real("gamma_dot_0") * g.radius * g.compression;
+  study_.compression = g.compression;
   study_.rule.start_step = g.wall_start_step;
   study_.rule.window = st.integer("regime_window");
   study_.rule.moving_velocity = st.real("regime_velocity") * study_.gamma_R;
@@ -278,6 +279,38 @@ nlohmann::json study_summary(const StudyOutputs& st, const std::string& dir, boo
   j["mean_velocity_unit"] = "dx/dt, over the last three quarters of the run";
   j["mean_velocity_gamma0_R"] = st.gamma0_R > 0 ? json(r.mean_velocity / st.gamma0_R) : json();
   j["mean_velocity_gamma_R"] = st.gamma_R > 0 ? json(r.mean_velocity / st.gamma_R) : json();
+  // What the label rests on: the fitted velocity over the stretch it is about, its standard
+  // error and the run's resolution (docs/study.md, "Creep and resolution").
+  const CreepEstimate c = estimate_creep(cols[0], cols[1], st.rule, r, st.gamma_R, st.compression);
+  const auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  const auto in_gR = [&](double v) { return st.gamma_R > 0 ? num(v / st.gamma_R) : json(); };
+  j["regime_label"] = completed ? c.label : "undetermined (the run did not complete)";
+  j["creep"] = {{"from_step", c.from_step},
+                {"to_step", c.to_step},
+                {"rows", c.rows},
+                {"block_rows", c.block},
+                {"velocity", num(c.velocity)},
+                {"velocity_se", num(c.se)},
+                {"velocity_gamma_R", in_gR(c.velocity)},
+                {"velocity_se_gamma_R", in_gR(c.se)},
+                {"resolution", num(c.resolution)},
+                {"resolution_gamma_R", in_gR(c.resolution)},
+                {"resolved", c.resolved},
+                {"displacement_2e6", num(c.displacement_2e6)},
+                {"resolution_2e6", num(c.resolution_2e6)},
+                {"unit", "dx/dt (velocity), dx (displacement over the paper's 2e6 steps at s = "
+                         "1); resolution = 3 standard errors of the fitted slope"}};
+  {
+    const std::string& cap = st.capsule;
+    const auto w = read_csv_columns(dir + "/timeseries.csv",
+                                    {"step", cap + ".omega_y", cap + ".r_mean", cap + ".vcom_x"});
+    const double t0 = cols[0].front(), t1 = cols[0].back();
+    j["slip_ratio"] = w[0].empty()
+                          ? json(nullptr)
+                          : num(slip_ratio(w[0], w[1], w[2], w[3], t0 + 0.25 * (t1 - t0), t1));
+    j["slip_ratio_meaning"] = "mean(omega_y r_mean) / mean(vcom_x) over the rows of the last "
+                              "three quarters of the run (1: rolling without slip, 0: sliding)";
+  }
   j["regime_rule"] = {
       {"start_step", st.rule.start_step},           {"window", st.rule.window},
       {"moving_velocity", st.rule.moving_velocity}, {"min_displacement", st.rule.min_displacement},

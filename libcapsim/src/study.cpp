@@ -461,6 +461,7 @@ RegimeResult classify_regime(const std::vector<double>& steps, const std::vector
   const double start = std::max(double(rule.start_step), t0);
   const double w = double(rule.window);
   r.windows = int(std::floor((t1 - start) / w));
+  r.start = start;
   if (r.windows < 2) {
     r.regime = "undetermined";
     r.reason = fmt::format("the flow is on for {} steps, shorter than two windows of {}",
@@ -476,9 +477,12 @@ RegimeResult classify_regime(const std::vector<double>& steps, const std::vector
     r.moving_windows += moving[std::size_t(k)];
     if (k > 0 && moving[std::size_t(k - 1)] && !moving[std::size_t(k)]) ++r.stops;
   }
+  r.start = start;
   int first = -1;
   for (int k = 0; k < r.windows && first < 0; ++k)
     if (moving[std::size_t(k)]) first = k;
+  for (int k = r.windows - 1; k >= 0 && r.last_moving_end < 0; --k)
+    if (moving[std::size_t(k)]) r.last_moving_end = std::int64_t(start + (k + 1) * w);
   if (first >= 0) r.first_moving_step = std::int64_t(start + first * w);
   const bool ends_moving = moving.back();
   if (!ends_moving) {
@@ -497,6 +501,133 @@ RegimeResult classify_regime(const std::vector<double>& steps, const std::vector
                            r.moving_windows, r.windows);
   }
   return r;
+}
+
+LinearTrend fit_trend(const std::vector<double>& steps, const std::vector<double>& y, double a,
+                      double b) {
+  CAPSIM_CHECK(steps.size() == y.size(), "fit_trend: steps and y differ in length");
+  LinearTrend f;
+  const auto lo = std::size_t(std::lower_bound(steps.begin(), steps.end(), a) - steps.begin());
+  const auto hi = std::size_t(std::upper_bound(steps.begin(), steps.end(), b) - steps.begin());
+  f.rows = hi > lo ? hi - lo : 0;
+  if (f.rows == 0) {
+    f.se = std::numeric_limits<double>::quiet_NaN();
+    return f;
+  }
+  const double n = double(f.rows);
+  double mt = 0, my = 0;
+  for (std::size_t i = lo; i < hi; ++i) {
+    mt += steps[i];
+    my += y[i];
+  }
+  mt /= n;
+  my /= n;
+  f.mean = my;
+  double stt = 0, sty = 0;
+  for (std::size_t i = lo; i < hi; ++i) {
+    stt += (steps[i] - mt) * (steps[i] - mt);
+    sty += (steps[i] - mt) * (y[i] - my);
+  }
+  f.slope = stt > 0 ? sty / stt : 0.0;
+  if (f.rows < 3 || !(stt > 0)) {
+    f.se = std::numeric_limits<double>::quiet_NaN();
+    return f;
+  }
+  // slope - true slope = sum_i c_i e_i: the variance of that sum from blocks of m rows, which
+  // are nearly independent once m is longer than the noise's correlation (in rows).
+  f.se = 0;
+  for (std::size_t m = 1;; m *= 2) {
+    const std::size_t nb = f.rows / m;
+    if (nb < 3 || (m > 1 && nb < kTrendMinBlocks)) break;
+    double var = 0, block = 0;
+    std::size_t in_block = 0, blocks_done = 0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      const double e = y[i] - my - f.slope * (steps[i] - mt);
+      block += (steps[i] - mt) / stt * e;
+      // The rows left over after nb full blocks go into the last one.
+      if (++in_block == m && blocks_done + 1 < nb) {
+        var += block * block;
+        block = 0;
+        in_block = 0;
+        ++blocks_done;
+      }
+    }
+    var += block * block;
+    const double se = std::sqrt(var * double(nb) / double(nb - 2));
+    if (f.block == 0 || se > f.se) {
+      f.se = se;
+      f.block = m;
+    }
+  }
+  return f;
+}
+
+CreepEstimate estimate_creep(const std::vector<double>& steps, const std::vector<double>& x,
+                             const RegimeRule& rule, const RegimeResult& regime, double gamma_R,
+                             double compression) {
+  CreepEstimate c;
+  if (steps.empty()) {
+    c.se = c.resolution = std::numeric_limits<double>::quiet_NaN();
+    c.label = regime.regime;
+    return c;
+  }
+  const double start = std::max(double(rule.start_step), steps.front());
+  c.to_step = steps.back();
+  if (regime.regime == "stationary")
+    c.from_step = regime.last_moving_end >= 0 ? double(regime.last_moving_end) : start;
+  else if (regime.regime == "rolling" && regime.first_moving_step >= 0)
+    c.from_step = double(regime.first_moving_step);
+  else
+    c.from_step = start;
+  const LinearTrend f = fit_trend(steps, x, c.from_step, c.to_step);
+  c.rows = f.rows;
+  c.block = f.block;
+  c.velocity = f.slope;
+  c.se = f.se;
+  c.resolution = kCreepResolutionSigmas * f.se;
+  c.resolved = std::isfinite(c.resolution) && std::abs(c.velocity) > c.resolution;
+  const double run = kPaperRunSteps / compression; // the paper's run in raw steps
+  c.displacement_2e6 = c.velocity * run;
+  c.resolution_2e6 = c.resolution * run;
+  const auto in_gR = [&](double v, bool two_digits = false) {
+    if (!(gamma_R > 0)) return std::string();
+    return two_digits ? fmt::format(" = {:.2g} gamma_dot R", v / gamma_R)
+                      : fmt::format(" = {:.3g} gamma_dot R", v / gamma_R);
+  };
+  if (!std::isfinite(c.resolution)) {
+    c.label = fmt::format("{} (v = {:.3g} dx/dt{}, no resolution: {} rows)", regime.regime,
+                          c.velocity, in_gR(c.velocity), c.rows);
+  } else if (regime.regime == "stationary") {
+    c.label = c.resolved
+                  ? fmt::format("stationary (creep resolved: v = {:.3g} +- {:.2g} dx/dt{}, {:.3g} "
+                                "dx over 2e6 steps)",
+                                c.velocity, c.se, in_gR(c.velocity), c.displacement_2e6)
+                  : fmt::format("stationary (no creep resolved: |v| < {:.2g} dx/dt{}, {:.2g} dx "
+                                "over 2e6 steps)",
+                                c.resolution, in_gR(c.resolution, true), c.resolution_2e6);
+  } else {
+    c.label = fmt::format("{} (v = {:.3g} +- {:.2g} dx/dt{}, {:.3g} dx over 2e6 steps)",
+                          regime.regime, c.velocity, c.se, in_gR(c.velocity), c.displacement_2e6);
+  }
+  return c;
+}
+
+double slip_ratio(const std::vector<double>& steps, const std::vector<double>& omega_y,
+                  const std::vector<double>& r_mean, const std::vector<double>& vcom_x, double a,
+                  double b) {
+  CAPSIM_CHECK(steps.size() == omega_y.size() && steps.size() == r_mean.size() &&
+                   steps.size() == vcom_x.size(),
+               "slip_ratio: columns differ in length");
+  double wr = 0, v = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < steps.size(); ++i)
+    if (steps[i] >= a && steps[i] <= b) {
+      wr += omega_y[i] * r_mean[i];
+      v += vcom_x[i];
+      ++n;
+    }
+  if (n == 0 || v == 0) return std::numeric_limits<double>::quiet_NaN();
+  return wr / v;
 }
 
 } // namespace capsim

@@ -507,6 +507,7 @@ RunRecord read_run(const SweepRun& run) {
   RunRecord r;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   r.wall_time_s = r.step_time_s = nan;
+  r.creep_gR = r.creep_se_gR = r.creep_resolution_gR = r.creep_2e6 = nan;
   std::error_code ec;
   r.has_checkpoint = fs::exists(run.dir + "/checkpoint.ckpt", ec);
   std::string summary_status;
@@ -527,7 +528,19 @@ RunRecord read_run(const SweepRun& run) {
       if (j.contains("study") && j["study"].is_object()) {
         const auto& st = j["study"];
         r.regime = st.value("regime", std::string());
-        for (const char* k : {"mean_velocity", "mean_velocity_gamma0_R"})
+        if (st.contains("creep") && st["creep"].is_object()) {
+          const auto& c = st["creep"];
+          const auto get = [&](const char* k) {
+            return c.contains(k) && c[k].is_number() ? c[k].get<double>() : nan;
+          };
+          r.creep_gR = get("velocity_gamma_R");
+          r.creep_se_gR = get("velocity_se_gamma_R");
+          r.creep_resolution_gR = get("resolution_gamma_R");
+          r.creep_2e6 = get("displacement_2e6");
+          if (c.contains("resolved") && c["resolved"].is_boolean())
+            r.creep_resolved = c["resolved"].get<bool>() ? 1 : 0;
+        }
+        for (const char* k : {"mean_velocity", "mean_velocity_gamma0_R", "slip_ratio"})
           if (st.contains(k))
             r.final.emplace_back(std::string("study.") + k,
                                  st[k].is_number() ? st[k].get<double>() : nan);
@@ -618,6 +631,23 @@ std::string point_regime(const std::vector<std::string>& regimes) {
 }
 
 namespace {
+// Mean and standard error of the mean (sample standard deviation / sqrt(n)) over the
+// completed replicas; a non-finite value makes both nan, the SEM of one replica is nan.
+template <class Value>
+std::pair<double, double> mean_sem(const std::vector<const RunRecord*>& done, Value value) {
+  const double n = double(done.size());
+  double sum = 0;
+  for (const auto* d : done)
+    sum += value(*d);
+  const double mean = done.empty() ? std::numeric_limits<double>::quiet_NaN() : sum / n;
+  double ss = 0;
+  for (const auto* d : done)
+    ss += (value(*d) - mean) * (value(*d) - mean);
+  const double sem =
+      done.size() < 2 ? std::numeric_limits<double>::quiet_NaN() : std::sqrt(ss / (n - 1) / n);
+  return {mean, sem};
+}
+
 bool has_regimes(const std::vector<RunRecord>& records) {
   for (const auto& r : records)
     if (!r.regime.empty()) return true;
@@ -633,7 +663,10 @@ std::string sweep_table(const Sweep& sweep, const std::vector<RunRecord>& record
   head.insert(head.end(), sweep.keys.begin(), sweep.keys.end());
   for (const char* c : {"status", "wall_time_s", "step_time_s", "steps"})
     head.emplace_back(c);
-  if (regimes) head.emplace_back("regime");
+  if (regimes)
+    for (const char* c : {"regime", "creep_velocity_gamma_R", "creep_se_gamma_R",
+                          "creep_resolution_gamma_R", "creep_displacement_2e6", "creep_resolved"})
+      head.emplace_back(c);
   head.insert(head.end(), obs.begin(), obs.end());
   std::string s = csv_row(head);
   for (std::size_t i = 0; i < sweep.runs.size(); ++i) {
@@ -645,7 +678,14 @@ std::string sweep_table(const Sweep& sweep, const std::vector<RunRecord>& record
     row.push_back(number(r.wall_time_s));
     row.push_back(number(r.step_time_s));
     row.push_back(r.steps >= 0 ? std::to_string(r.steps) : std::string());
-    if (regimes) row.push_back(r.state == RunState::completed ? r.regime : std::string());
+    if (regimes) {
+      const bool done = r.state == RunState::completed;
+      row.push_back(done ? r.regime : std::string());
+      for (double v : {r.creep_gR, r.creep_se_gR, r.creep_resolution_gR, r.creep_2e6})
+        row.push_back(done ? number(v) : std::string());
+      row.push_back(done && r.creep_resolved >= 0 ? (r.creep_resolved ? "yes" : "no")
+                                                  : std::string());
+    }
     for (const auto& o : obs)
       row.push_back(r.state == RunState::completed ? number(value_of(r, o)) : std::string());
     s += csv_row(row);
@@ -660,7 +700,10 @@ std::string summary_table(const Sweep& sweep, const std::vector<RunRecord>& reco
   std::vector<std::string> head = sweep.keys;
   for (const char* c : {"n", "n_failed", "n_pending", "status"})
     head.emplace_back(c);
-  if (regimes) head.emplace_back("regime");
+  if (regimes)
+    for (const char* c : {"regime", "creep_velocity_gamma_R_mean", "creep_velocity_gamma_R_sem",
+                          "creep_resolution_gamma_R_max", "creep_resolved"})
+      head.emplace_back(c);
   for (const auto& o : obs) {
     head.push_back(o + "_mean");
     head.push_back(o + "_sem");
@@ -691,20 +734,23 @@ std::string summary_table(const Sweep& sweep, const std::vector<RunRecord>& reco
       for (const auto* d : done)
         rs.push_back(d->regime);
       row.push_back(point_regime(rs));
+      const auto [mean, sem] = mean_sem(done, [](const RunRecord& d) { return d.creep_gR; });
+      row.push_back(number(mean));
+      row.push_back(number(sem));
+      // The coarsest resolution of the replicas, and how many resolved their velocity.
+      double worst = done.empty() ? std::numeric_limits<double>::quiet_NaN() : 0.0;
+      std::size_t resolved = 0, known = 0;
+      for (const auto* d : done) {
+        worst = std::isnan(d->creep_resolution_gR) ? d->creep_resolution_gR
+                                                   : std::max(worst, d->creep_resolution_gR);
+        known += d->creep_resolved >= 0;
+        resolved += d->creep_resolved == 1;
+      }
+      row.push_back(number(worst));
+      row.push_back(known ? fmt::format("{} of {}", resolved, known) : std::string());
     }
     for (const auto& o : obs) {
-      // Mean and standard error of the mean (sample standard deviation / sqrt(n)) over the
-      // completed replicas; a non-finite value makes both nan, the SEM of one replica is nan.
-      const double n = double(done.size());
-      double sum = 0;
-      for (const auto* d : done)
-        sum += value_of(*d, o);
-      const double mean = done.empty() ? std::numeric_limits<double>::quiet_NaN() : sum / n;
-      double ss = 0;
-      for (const auto* d : done)
-        ss += (value_of(*d, o) - mean) * (value_of(*d, o) - mean);
-      const double sem =
-          done.size() < 2 ? std::numeric_limits<double>::quiet_NaN() : std::sqrt(ss / (n - 1) / n);
+      const auto [mean, sem] = mean_sem(done, [&o](const RunRecord& d) { return value_of(d, o); });
       row.push_back(number(mean));
       row.push_back(number(sem));
     }

@@ -124,6 +124,44 @@ TEST_CASE("a study writes profiles.csv and the Bell bonds' state at study.profil
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("a study's summary has the creep next to the label and the slip ratio",
+          "[outputs][study][creep]") {
+  const std::string dir = (std::filesystem::temp_directory_path() / "capsim_test_creep").string();
+  run_study_scene(dir,
+                  {"run.steps=120", "output.timeseries_interval=5", "fluid.top_wall_start_step=0",
+                   "study.shear_rate=500", "study.regime_window=30"});
+  const auto ts =
+      io::read_csv_columns(dir + "/timeseries.csv", {"step", "capsule.com_x", "capsule.omega_y",
+                                                     "capsule.r_mean", "capsule.vcom_x"});
+  REQUIRE(ts[0].size() == 25);
+  std::ifstream js(dir + "/summary.json");
+  const auto st = nlohmann::json::parse(js)["study"];
+  // The slip ratio from the rows of the last three quarters (steps 30 ... 120).
+  double wr = 0, v = 0;
+  for (std::size_t i = 0; i < ts[0].size(); ++i)
+    if (ts[0][i] >= 30) {
+      wr += ts[2][i] * ts[3][i];
+      v += ts[4][i];
+    }
+  CHECK(st["slip_ratio"].get<double>() == Approx(wr / v).epsilon(1e-12));
+  // The creep: the fitted line over the stretch the label is about, in dx/dt and gamma_dot R.
+  const auto& c = st["creep"];
+  const RegimeRule rule{0, 30, st["regime_rule"]["moving_velocity"].get<double>(), 0.01, 3};
+  const RegimeResult r = classify_regime(ts[0], ts[1], rule);
+  CHECK(st["regime"] == r.regime);
+  const LinearTrend f =
+      fit_trend(ts[0], ts[1], c["from_step"].get<double>(), c["to_step"].get<double>());
+  CHECK(c["to_step"].get<double>() == 120);
+  CHECK(c["velocity"].get<double>() == Approx(f.slope).epsilon(1e-12));
+  CHECK(c["velocity_se"].get<double>() == Approx(f.se).epsilon(1e-12));
+  CHECK(c["resolution"].get<double>() == Approx(3 * f.se).epsilon(1e-12));
+  CHECK(c["displacement_2e6"].get<double>() == Approx(f.slope * 2e6).epsilon(1e-12));
+  const std::string label = st["regime_label"];
+  CHECK(label.rfind(r.regime + " (", 0) == 0);
+  CHECK(label.find("gamma_dot R") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("a study's mean velocity ends at the run's last step, not at the last row",
           "[outputs][study]") {
   const std::string dir =

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <map>
+#include <random>
 #include <string>
 
 using namespace capsim;
@@ -221,6 +222,145 @@ TEST_CASE("regime rule: stationary, rolling, saltation, stopped after moving", "
   t.resize(15);
   r = run([](double s) { return s; });
   CHECK(r.regime == "undetermined");
+}
+
+TEST_CASE("creep and resolution next to the label: a pure creep, a noisy rest, a correlated "
+          "rest, a saltation",
+          "[study][creep]") {
+  const double gR = 1e-3, s = 10; // gamma_dot R [dx/dt], the compression of the raw values
+  RegimeRule rule;
+  rule.start_step = 1000;
+  rule.window = 1000;
+  rule.moving_velocity = 0.2 * gR;
+  rule.min_displacement = 0.01;
+  rule.noise_factor = 3;
+  std::vector<double> t;
+  for (int i = 0; i <= 200000; i += 100)
+    t.push_back(i);
+  auto series = [&](auto x_of) {
+    std::vector<double> x;
+    for (double v : t)
+      x.push_back(x_of(v));
+    return x;
+  };
+  // Pure creep at 0.01 gamma_dot R: below the rule's velocity, so stationary; the creep is
+  // exact and resolved, 1e-5 x 2e6 / s = 2 dx over the paper's run.
+  {
+    const auto x = series([](double v) { return 5 + 1e-5 * v; });
+    const RegimeResult r = classify_regime(t, x, rule);
+    REQUIRE(r.regime == "stationary");
+    const CreepEstimate c = estimate_creep(t, x, rule, r, gR, s);
+    CHECK(c.from_step == 1000);
+    CHECK(c.to_step == 200000);
+    CHECK(c.velocity == Approx(1e-5).epsilon(1e-9));
+    CHECK(c.se < 1e-12);
+    CHECK(c.resolved);
+    CHECK(c.displacement_2e6 == Approx(2.0).epsilon(1e-9));
+    CHECK(c.label.rfind("stationary (creep resolved: v = 1e-05 +- ", 0) == 0);
+    CHECK(c.label.find("= 0.01 gamma_dot R, 2 dx over 2e6 steps)") != std::string::npos);
+  }
+  // Noisy rest: white noise of 0.01 dx. The standard error is that of a least-squares slope,
+  // sigma / sqrt(S_tt) (the largest block estimate lies a little above it), and a zero
+  // velocity is not resolved.
+  std::mt19937_64 gen(7);
+  std::normal_distribution<double> normal;
+  {
+    const double sigma = 0.01;
+    const auto x = series([&](double) { return 5 + sigma * normal(gen); });
+    const RegimeResult r = classify_regime(t, x, rule);
+    REQUIRE(r.regime == "stationary");
+    const CreepEstimate c = estimate_creep(t, x, rule, r, gR, s);
+    double n = 0, mt = 0, stt = 0;
+    for (double v : t)
+      if (v >= 1000) n += 1, mt += v;
+    mt /= n;
+    for (double v : t)
+      if (v >= 1000) stt += (v - mt) * (v - mt);
+    const double se_white = sigma / std::sqrt(stt);
+    CHECK(c.rows == std::size_t(n));
+    CHECK(c.se > 0.9 * se_white);
+    CHECK(c.se < 1.5 * se_white);
+    CHECK(c.resolution == Approx(3 * c.se));
+    CHECK_FALSE(c.resolved);
+    CHECK(std::abs(c.velocity) < c.resolution);
+    CHECK(c.resolution_2e6 == Approx(c.resolution * 2e6 / s));
+    CHECK(c.label.rfind("stationary (no creep resolved: |v| < ", 0) == 0);
+  }
+  // Correlated rest (AR(1), rho = 0.9 per row): the white-noise formula underestimates the
+  // slope's error by sqrt((1 + rho)/(1 - rho)) = 4.4; the block estimate finds most of it.
+  {
+    const double rho = 0.9, sigma = 0.01;
+    double e = 0;
+    const auto x = series([&](double) {
+      e = rho * e + sigma * std::sqrt(1 - rho * rho) * normal(gen);
+      return 5 + e;
+    });
+    const LinearTrend f = fit_trend(t, x, 1000, 200000);
+    double naive = 0, n = 0, mt = 0, stt = 0, ss = 0;
+    for (std::size_t i = 0; i < t.size(); ++i)
+      if (t[i] >= 1000) n += 1, mt += t[i];
+    mt /= n;
+    for (std::size_t i = 0; i < t.size(); ++i)
+      if (t[i] >= 1000) {
+        stt += (t[i] - mt) * (t[i] - mt);
+        const double r = x[i] - f.mean - f.slope * (t[i] - mt);
+        ss += r * r;
+      }
+    naive = std::sqrt(ss / (n - 2) / stt);
+    CHECK(f.block >= 8);
+    CHECK(f.se / naive > 3.0);
+    CHECK(f.se / naive < 6.5);
+    CHECK(std::abs(f.slope) < 3 * f.se);
+  }
+  // Saltation: moves at gamma_dot R, stops, moves again to the end; the fitted velocity is
+  // the mean over the flow (a straight line through moves and stops).
+  {
+    const auto x = series([&](double v) {
+      if (v < 50000) return gR * std::max(0.0, v - 1000);
+      if (v < 100000) return gR * 49000;
+      return gR * (49000 + v - 100000);
+    });
+    const RegimeResult r = classify_regime(t, x, rule);
+    REQUIRE(r.regime == "saltation");
+    const CreepEstimate c = estimate_creep(t, x, rule, r, gR, s);
+    CHECK(c.from_step == 1000);
+    CHECK(c.velocity == Approx(fit_trend(t, x, 1000, 200000).slope));
+    CHECK(c.velocity > 0.5 * gR);
+    CHECK(c.velocity < gR);
+    CHECK(c.resolved);
+    CHECK(c.label.rfind("saltation (v = ", 0) == 0);
+  }
+  // Moves, then rests with a 0.001 dx jiggle until the end: stationary; the creep is fitted
+  // from the end of the last moving window only, and is not resolved.
+  {
+    const auto x = series(
+        [&](double v) { return gR * std::clamp(v - 1000, 0.0, 49000.0) + 1e-3 * normal(gen); });
+    const RegimeResult r = classify_regime(t, x, rule);
+    REQUIRE(r.regime == "stationary");
+    REQUIRE(r.moving_windows > 0);
+    const CreepEstimate c = estimate_creep(t, x, rule, r, gR, s);
+    CHECK(c.from_step == double(r.last_moving_end));
+    CHECK(c.from_step == 50000);
+    CHECK_FALSE(c.resolved);
+    CHECK(c.resolution < 1e-3 * gR);
+  }
+}
+
+TEST_CASE("slip ratio: mean omega_y r_mean over mean vcom_x in a window", "[study][creep]") {
+  std::vector<double> t, w, r, v;
+  for (int i = 0; i <= 100; ++i) {
+    t.push_back(i * 10.0);
+    r.push_back(12.5);
+    // Sliding before step 500, rolling at half the no-slip rotation after.
+    v.push_back(2e-3);
+    w.push_back(i < 50 ? 0.0 : 0.5 * 2e-3 / 12.5);
+  }
+  CHECK(slip_ratio(t, w, r, v, 500, 1000) == Approx(0.5).epsilon(1e-12));
+  CHECK(slip_ratio(t, w, r, v, 0, 490) == 0.0);
+  CHECK(slip_ratio(t, w, r, v, 0, 1000) == Approx(0.5 * 51 / 101).epsilon(1e-12));
+  std::fill(v.begin(), v.end(), 0.0);
+  CHECK(std::isnan(slip_ratio(t, w, r, v, 0, 1000)));
+  CHECK(std::isnan(slip_ratio(t, w, r, v, 2000, 3000)));
 }
 
 TEST_CASE("the shipped sweep files of the paper's study load, and every point's scene with them",

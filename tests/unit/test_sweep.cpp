@@ -9,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <fmt/format.h>
 #include <fstream>
 #include <sstream>
 #include <unistd.h>
@@ -234,6 +235,47 @@ TEST_CASE("run folders: what a run needs next, and aggregation", "[sweep]") {
   // Requested observables must exist in what the runs reported.
   s.observables = {"x", "z"};
   CHECK_THROWS_WITH(aggregate(s), Catch::Contains("observables[1]"));
+  fs::remove_all(out);
+}
+
+TEST_CASE("regime columns carry the creep velocity, its error and the resolution",
+          "[sweep][creep]") {
+  const std::string out = workdir() + "/creep";
+  fs::remove_all(out);
+  Sweep s = load(kHead + "replicas: 2\ngrid: {bodies.a.k: [0.01]}\n");
+  s.out = out;
+  for (auto& r : s.runs)
+    r.dir = s.runs_dir() + "/" + r.id;
+  auto summary = [&](std::size_t i, double v, double se, bool resolved) {
+    begin_attempt(s.runs[i]);
+    write_file_atomic(
+        s.runs[i].dir + "/summary.json",
+        fmt::format("{{\"status\": \"completed\", \"steps\": 20, \"wall_time_s\": 1.5, "
+                    "\"step_time_s\": 1.0, \"final\": {{\"x\": 1}}, \"study\": {{\"regime\": "
+                    "\"stationary\", \"slip_ratio\": 0.5, \"creep\": {{\"velocity_gamma_R\": {}, "
+                    "\"velocity_se_gamma_R\": {}, \"resolution_gamma_R\": {}, "
+                    "\"displacement_2e6\": {}, \"resolved\": {}}}}}}}\n",
+                    v, se, 3 * se, 10 * v, resolved ? "true" : "false"));
+    record_exit(s.runs[i], 0);
+  };
+  summary(0, 0.02, 0.001, true);
+  summary(1, 0.01, 0.004, false);
+  const RunRecord r = read_run(s.runs[0]);
+  CHECK(r.creep_gR == 0.02);
+  CHECK(r.creep_resolved == 1);
+  (void)aggregate(s);
+  const std::string table = slurp(s.table_path());
+  CHECK_THAT(table, Catch::StartsWith("id,replica,seed,bodies.a.k,status,wall_time_s,step_time_s,"
+                                      "steps,regime,creep_velocity_gamma_R,creep_se_gamma_R,"
+                                      "creep_resolution_gamma_R,creep_displacement_2e6,"
+                                      "creep_resolved,x,study.slip_ratio\n"));
+  CHECK_THAT(table, Catch::Contains(",stationary,0.02,0.001,0.003,0.2,yes,1,0.5\n"));
+  CHECK_THAT(table, Catch::Contains(",stationary,0.01,0.004,0.012,0.1,no,1,0.5\n"));
+  const std::string sum = slurp(s.summary_path());
+  CHECK_THAT(sum, Catch::StartsWith("bodies.a.k,n,n_failed,n_pending,status,regime,"
+                                    "creep_velocity_gamma_R_mean,creep_velocity_gamma_R_sem,"
+                                    "creep_resolution_gamma_R_max,creep_resolved,x_mean,"));
+  CHECK_THAT(sum, Catch::Contains("\n0.01,2,0,0,completed,stationary,0.015,0.005,0.012,1 of 2,"));
   fs::remove_all(out);
 }
 

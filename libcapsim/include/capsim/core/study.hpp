@@ -79,11 +79,65 @@ struct RegimeResult {
   int moving_windows = 0;
   int stops = 0; ///< moving -> stopped transitions
   std::int64_t first_moving_step = -1;
-  std::string reason; ///< one line: why this regime
+  std::int64_t last_moving_end = -1; ///< end step of the last moving window (-1: none)
+  double start = 0;                  ///< first step the windows cover
+  std::string reason;                ///< one line: why this regime
 };
 /// steps and x: the rows of the run (any spacing, increasing steps); see docs/study.md.
 RegimeResult classify_regime(const std::vector<double>& steps, const std::vector<double>& x,
                              const RegimeRule& rule);
+
+/// Least-squares line through the rows with a <= step <= b, with the standard error of its
+/// slope from the residuals by block averaging (correlated noise): for blocks of m consecutive
+/// rows, m = 1, 2, 4, ... while at least kTrendMinBlocks blocks remain, the variance of the
+/// slope is sum_k (sum_{i in block k} c_i e_i)^2 x n_b/(n_b - 2), c_i = (t_i - mean t)/S_tt,
+/// e_i the residuals; the standard error is the largest of these (docs/study.md).
+struct LinearTrend {
+  double slope = 0; ///< [unit of y per step]
+  double se = 0;    ///< standard error of the slope; NaN with fewer than 3 rows
+  double mean = 0;  ///< mean of y over the rows
+  std::size_t rows = 0;
+  std::size_t block = 0; ///< rows per block of the largest estimate (the one reported)
+};
+inline constexpr std::size_t kTrendMinBlocks = 10;
+LinearTrend fit_trend(const std::vector<double>& steps, const std::vector<double>& y, double a,
+                      double b);
+
+/// A velocity can be told from zero when it exceeds this many standard errors of the fit.
+inline constexpr double kCreepResolutionSigmas = 3.0;
+/// The paper's run length [steps at s = 1], over which the creep's displacement is reported.
+inline constexpr double kPaperRunSteps = 2.0e6;
+
+/// What a regime label rests on: the capsule's velocity fitted over the stretch the label is
+/// about (stationary: from the end of the last moving window, or the flow start, to the end;
+/// rolling: from the first moving window on; saltation, undetermined: from the flow start),
+/// its standard error and the smallest velocity the run can tell from zero.
+struct CreepEstimate {
+  double from_step = 0, to_step = 0; ///< the stretch fitted
+  double velocity = 0;               ///< fitted slope of x(t) [dx/dt]
+  double se = 0;                     ///< its standard error [dx/dt] (NaN: < 3 rows)
+  double resolution = 0;             ///< kCreepResolutionSigmas x se [dx/dt]
+  bool resolved = false;             ///< |velocity| > resolution
+  double displacement_2e6 = 0;       ///< velocity x kPaperRunSteps / s [dx]
+  double resolution_2e6 = 0;         ///< resolution x kPaperRunSteps / s [dx]
+  std::size_t rows = 0, block = 0;
+  /// "stationary (creep resolved: v = ... +- ... dx/dt = ... gamma_dot R, ... dx over 2e6
+  /// steps)", "stationary (no creep resolved: |v| < ...)", "rolling (v = ...)": the label with
+  /// what it rests on. The regime itself is not changed.
+  std::string label;
+};
+/// gamma_R: gamma_dot R [dx/dt] (raw), for the label's velocity in the paper's unit (0: left
+/// out); compression: the s of the raw values.
+CreepEstimate estimate_creep(const std::vector<double>& steps, const std::vector<double>& x,
+                             const RegimeRule& rule, const RegimeResult& regime, double gamma_R,
+                             double compression);
+
+/// The slip ratio omega R / v of a rolling capsule over the rows with a <= step <= b: the mean
+/// of omega_y r_mean over the mean of vcom_x (1: rolling without slip, 0: sliding; NaN when the
+/// mean velocity is 0 or there are no rows).
+double slip_ratio(const std::vector<double>& steps, const std::vector<double>& omega_y,
+                  const std::vector<double>& r_mean, const std::vector<double>& vcom_x, double a,
+                  double b);
 
 namespace detail {
 /// Applies the controls and the time compression of scene.study to the scene's raw values.

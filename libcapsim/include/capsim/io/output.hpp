@@ -43,9 +43,10 @@ struct StudyOutputs {
   std::string capsule, substrate;
   std::int64_t profile_step = 0;
   double profile_x = 0;
-  double floor_z = 0;  ///< channel floor: substrate top or bottom wall [dx]
-  double gamma_R = 0;  ///< gamma_dot R [dx/dt] (raw)
-  double gamma0_R = 0; ///< gamma_dot_0 R s [dx/dt]: the paper's velocity unit in raw terms
+  double floor_z = 0;     ///< channel floor: substrate top or bottom wall [dx]
+  double gamma_R = 0;     ///< gamma_dot R [dx/dt] (raw)
+  double gamma0_R = 0;    ///< gamma_dot_0 R s [dx/dt]: the paper's velocity unit in raw terms
+  double compression = 1; ///< s of the raw values
   RegimeRule rule;
   std::vector<StudyQuantity> quantities;
 };

@@ -101,8 +101,14 @@ struct RunRecord {
   double step_time_s = 0;      ///< time-step seconds of the whole run, NaN if unknown
   std::int64_t steps = -1;     ///< completed steps (-1: unknown)
   std::vector<std::pair<std::string, double>> final; ///< summary.json "final" (NaN for null)
-  ///< and, for a study, "study.mean_velocity" and "study.mean_velocity_gamma0_R"
+  ///< and, for a study, "study.mean_velocity", "study.mean_velocity_gamma0_R" and
+  ///< "study.slip_ratio"
   std::string regime; ///< summary.json study.regime ("" : no study)
+  /// What the regime rests on (summary.json study.creep, in gamma_dot R; NaN if unknown): the
+  /// fitted velocity, its standard error, the resolution, the displacement over 2e6 steps,
+  /// whether the velocity is resolved (-1: unknown).
+  double creep_gR = 0, creep_se_gR = 0, creep_resolution_gR = 0, creep_2e6 = 0;
+  int creep_resolved = -1;
 };
 /// The regime of a point from its replicas' regimes, by the paper's rule (sec. 3.3): rolling
 /// if every replica rolled, stationary if every replica ended stationary, else saltation;
