@@ -3,6 +3,8 @@
 //   capsim run SCENE.yaml [--out DIR] [--overwrite] [--set key.path=value ...] [--steps N]
 //              [--threads N] [--quiet]
 //   capsim run --restart DIR [SCENE.yaml] [--steps N] [--threads N]   continue a checkpoint
+//   capsim run SCENE.yaml --from CHECKPOINT|DIR [--out DIR] ...   a new run from another run's
+//                                           state (e.g. a contact preparation, study.prepare)
 //   capsim inspect CHECKPOINT               header and sections of a checkpoint file
 //   capsim check SCENE.yaml|SWEEP.yaml [--set ...]  validate, print groups, memory and the
 //                                           effective step counts; runs nothing
@@ -42,7 +44,7 @@ constexpr int kExitOk = 0, kExitOther = 1, kExitInput = 2, kExitNumerical = 3, k
               kExitInterrupted = 5;
 
 struct Args {
-  std::string command, scene, out, name, restart;
+  std::string command, scene, out, name, restart, from;
   std::vector<std::string> sets, rest;
   long long steps = -1, threads = -1;
   bool quiet = false, overwrite = false, markdown = false;
@@ -87,6 +89,11 @@ struct Cli {
     run_options(run);
     run->add_option("--restart", a.restart, "continue the run in DIR from DIR/checkpoint.ckpt")
         ->type_name("DIR");
+    run->add_option("--from", a.from,
+                    "start a new run from the state in CHECKPOINT (a file, or a run folder with "
+                    "checkpoint.ckpt), with this scene's keys; the step counter goes on from "
+                    "the checkpoint's step, run.steps is where the run ends (docs/checkpoint.md)")
+        ->type_name("CHECKPOINT");
     run->add_flag("--overwrite", a.overwrite,
                   "replace an earlier run's outputs in the output folder (other files stay); "
                   "without it a non-empty output folder is refused");
@@ -303,6 +310,9 @@ int cmd_modules(const capsim::Registry& reg, const Args& a) {
 capsim::Scene load(const capsim::Registry& reg, const Args& a) {
   std::string file = a.scene;
   std::vector<std::string> sets = a.sets;
+  if (!a.restart.empty() && !a.from.empty())
+    usage_error("--restart and --from exclude each other: --restart continues a run in its own "
+                "folder, --from starts a new one from another run's checkpoint");
   if (!a.restart.empty()) {
     // A restart continues in the checkpoint's folder, with the effective scene echoed there
     // unless a scene file is given. Without a checkpoint there is nothing to continue: say
@@ -475,11 +485,33 @@ void prepare_output_folder(const std::string& dir, const std::string& scene_file
                   some, dir));
 }
 
+/// The checkpoint `--from` names: a file, or a run folder holding checkpoint.ckpt.
+std::string from_checkpoint(const std::string& from, const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::string path = from;
+  if (fs::is_directory(from, ec)) path = from + "/checkpoint.ckpt";
+  if (!fs::is_regular_file(path, ec))
+    throw capsim::ConfigError("--from", "'" + from + "'",
+                              "a checkpoint file or a run folder with a checkpoint.ckpt", "",
+                              fs::exists(path, ec) ? "not a regular file" : "no such checkpoint");
+  if (fs::equivalent(fs::path(path).parent_path().empty() ? "." : fs::path(path).parent_path(),
+                     out_dir, ec))
+    throw capsim::ConfigError("--from", "'" + from + "'", "a checkpoint outside the output folder",
+                              "",
+                              "the new run would write into the folder of the checkpoint it "
+                              "starts from; give another --out (or continue that run with "
+                              "--restart " +
+                                  out_dir + ")");
+  return path;
+}
+
 int cmd_run(const capsim::Registry& reg, const Args& a) {
   const capsim::Scene scene = load(reg, a);
   const capsim::Log log = stderr_log(a.quiet);
   if (!a.restart.empty() && a.overwrite)
     usage_error("--overwrite and --restart exclude each other: a restart continues its outputs");
+  const std::string from = a.from.empty() ? "" : from_checkpoint(a.from, scene.output.dir);
   capsim::io::OutputWriter output(scene, scene.output.dir);
   output.lock_folder(); // one run per output folder, before anything in it is touched
   if (a.restart.empty()) prepare_output_folder(scene.output.dir, a.scene, a.overwrite, log);
@@ -500,6 +532,12 @@ int cmd_run(const capsim::Registry& reg, const Args& a) {
     todo = std::max<long long>(0, scene.run.steps - scheduler.completed_steps());
     log.info(fmt::format("restarted from {} at step {}; {} steps to go", output.checkpoint_path(),
                          scheduler.completed_steps(), todo));
+  } else if (!from.empty()) {
+    output.start_from(scheduler, from, reg);
+    todo = scene.run.steps - scheduler.completed_steps();
+    log.info(fmt::format("started from {} at step {} with this scene's keys; {} steps to go, "
+                         "to step {}",
+                         from, scheduler.completed_steps(), todo, scene.run.steps));
   }
   Progress progress(todo, scene.output.progress && !a.quiet);
   Observers observers({&output, &progress});
@@ -511,7 +549,7 @@ int cmd_run(const capsim::Registry& reg, const Args& a) {
     output.record_failure(scheduler, e, log);
     throw;
   }
-  if (scheduler.stopped_early()) {
+  if (scheduler.stopped_early() && !output.contact().converged) {
     std::cerr << fmt::format("capsim: stopped by signal {} after step {}; checkpoint {} written. "
                              "Continue with: capsim run --restart {}\n",
                              capsim::io::stop_signal(), scheduler.completed_steps(),
@@ -522,6 +560,18 @@ int cmd_run(const capsim::Registry& reg, const Args& a) {
   std::cout << fmt::format("completed {} steps in {:.2f} s ({:.1f} MLUPS); outputs in {}/\n",
                            scheduler.completed_steps(), scheduler.total_seconds(),
                            scheduler.lattice_updates_per_second() * 1e-6, scene.output.dir);
+  if (output.preparing()) {
+    const auto& c = output.contact();
+    if (c.converged)
+      std::cout << fmt::format("contact converged at step {}: {}\n", scheduler.completed_steps(),
+                               c.reason);
+    else
+      log.warn(fmt::format("contact not converged by step {} (run.steps): {}",
+                           scheduler.completed_steps(), c.reason));
+    std::cout << fmt::format("checkpoint {}; start study runs from it with: capsim run SCENE "
+                             "--from {} --out DIR\n",
+                             output.checkpoint_path(), scene.output.dir);
+  }
   if (scene.study && scene.output.plots) {
     // The figures of the study (docs/study.md): a helper, so that plotting stays optional.
     if (run_plot_helper(a.self, "capsim-plot-run", {scene.output.dir}) == 0)

@@ -1,3 +1,4 @@
+#include <capsim/core/scheduler.hpp>
 #include <capsim/core/version.hpp>
 #include <capsim/io/checkpoint.hpp>
 #include <capsim/io/files.hpp>
@@ -143,6 +144,64 @@ void require_same_scene(const CheckpointFile& file, const Scene& scene, const st
       "difference at line {} of the effective scene: checkpoint '{}', scene '{}'. Only run.steps, "
       "run.threads, run.check_interval and output.* may change on a restart",
       origin, file.scene_hash, crc32(now), line, la, lb));
+}
+
+void require_compatible_scene(const CheckpointFile& file, const Scene& scene,
+                              const Registry& registry, const std::string& origin) {
+  Scene was;
+  try {
+    was = load_scene_string(file.scene_text, registry);
+  } catch (const Error& e) {
+    throw CheckpointError(fmt::format("checkpoint '{}': the scene it was written for cannot be "
+                                      "read with this capsim's modules: {}",
+                                      origin, e.what()));
+  }
+  std::vector<std::string> diff;
+  const auto differ = [&diff](const std::string& what, const std::string& a, const std::string& b) {
+    if (a != b) diff.push_back(fmt::format("{}: checkpoint {}, scene {}", what, a, b));
+  };
+  const auto model = [](const std::optional<ModuleSpec>& m) {
+    return m ? "'" + m->model + "'" : std::string("(none)");
+  };
+  const SceneSizes sa = scene_sizes(was, registry), sb = scene_sizes(scene, registry);
+  differ("fluid", model(was.fluid), model(scene.fluid));
+  const auto box = [](const ModuleSizes& m) {
+    return fmt::format("{} x {} x {}", m.lattice[0], m.lattice[1], m.lattice[2]);
+  };
+  if (was.fluid && scene.fluid) differ("fluid box", box(sa.fluid), box(sb.fluid));
+  const auto names = [](const std::vector<ModuleSpec>& v) {
+    std::string s;
+    for (const auto& m : v)
+      s += (s.empty() ? "" : ", ") + m.name + " (" + m.model + ")";
+    return "[" + s + "]";
+  };
+  differ("bodies", names(was.bodies), names(scene.bodies));
+  if (names(was.bodies) == names(scene.bodies))
+    for (std::size_t i = 0; i < scene.bodies.size(); ++i)
+      differ(scene.bodies[i].key_path + " nodes", std::to_string(sa.bodies[i].nodes),
+             std::to_string(sb.bodies[i].nodes));
+  differ("coupling", model(was.coupling), model(scene.coupling));
+  const auto adhesion = [](const std::vector<AdhesionSpec>& v) {
+    std::string s;
+    for (const auto& m : v)
+      s += (s.empty() ? "" : ", ") + m.name + " (" + m.model + " between " + m.body_a + ", " +
+           m.body_b + ")";
+    return "[" + s + "]";
+  };
+  differ("adhesion", adhesion(was.adhesion), adhesion(scene.adhesion));
+  const auto compression = [](const Scene& s) {
+    return fmt::format("{}", s.study ? s.study->params.real("compression_applied") : 1.0);
+  };
+  differ("time compression (study.compression_applied)", compression(was), compression(scene));
+  if (diff.empty()) return;
+  std::string list;
+  for (const auto& d : diff)
+    list += "; " + d;
+  throw CheckpointError(fmt::format(
+      "checkpoint '{}' does not fit this scene: {}. A run started from a checkpoint needs the "
+      "same fluid box, the same bodies (names, models, node counts), coupling and adhesion, "
+      "and the same time compression; other keys (shear, rates, stiffnesses, seed) may differ",
+      origin, list.substr(2)));
 }
 
 std::string read_file(const std::string& path) {

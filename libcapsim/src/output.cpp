@@ -87,12 +87,72 @@ void OutputWriter::on_start(const Scheduler& s) {
   remove_stale_temporaries(dir_); // of killed runs; never of a live process
   write_file_atomic(dir_ + "/scene.yaml", to_yaml(scene_));
   if (scene_.output.snapshot_interval > 0) make_directories(dir_ + "/snapshots");
+  // A continued run appends to the files restore() cut back; a new one (also one started
+  // from another run's checkpoint) starts them.
+  const bool append = s.completed_steps() > 0 && !fresh_;
+  if (prepare_) start_contact(s, append);
   if (scene_.output.timeseries_interval > 0) {
-    const bool append = s.completed_steps() > 0;
     csv_.open(dir_ + "/timeseries.csv", append);
     if (!append) write_row(s);
   }
-  if (scene_.output.snapshot_interval > 0 && s.completed_steps() == 0) write_snapshot(s);
+  if (scene_.output.snapshot_interval > 0 && !append) write_snapshot(s);
+}
+
+void OutputWriter::start_contact(const Scheduler& s, bool continued) {
+  if (scene_.output.timeseries_interval <= 0)
+    throw ConfigError("output.timeseries_interval", "0", "> 0", "dt",
+                      "study.prepare watches the contact at the timeseries rows");
+  Observables obs;
+  observe_all(s.system(), s.completed_steps(), obs);
+  criteria_ = contact_criteria(scene_, *registry_, obs.names());
+  criteria_column_.clear();
+  for (const auto& c : criteria_)
+    criteria_column_.push_back(std::size_t(
+        std::find(obs.names().begin(), obs.names().end(), c.name) - obs.names().begin()));
+  prepare_series_.assign(criteria_.size(), {});
+  prepare_steps_.clear();
+  // One row per interval: no allocation at the rows of the run.
+  const auto rows = std::size_t(scene_.run.steps / scene_.output.timeseries_interval + 2);
+  prepare_steps_.reserve(rows);
+  for (auto& v : prepare_series_)
+    v.reserve(rows);
+  if (continued) { // the rows before the restart, from the file restore() cut back
+    std::vector<std::string> names = {"step"};
+    for (const auto& c : criteria_)
+      names.push_back(c.name);
+    const auto cols = read_csv_columns(dir_ + "/timeseries.csv", names);
+    prepare_steps_ = cols[0];
+    for (std::size_t i = 0; i < criteria_.size(); ++i)
+      prepare_series_[i] = cols[i + 1];
+  }
+}
+
+void OutputWriter::record_contact() {
+  prepare_steps_.push_back(obs_.values()[0]); // "step"
+  for (std::size_t i = 0; i < criteria_.size(); ++i)
+    prepare_series_[i].push_back(obs_.values()[criteria_column_[i]]);
+  contact_ = check_contact(prepare_steps_, prepare_series_, criteria_, prepare_window_,
+                           prepare_tolerance_, steps_per_1e5_);
+}
+
+void OutputWriter::start_from(Scheduler& s, const std::string& path, const Registry& registry) {
+  lock_folder();
+  const std::string bytes = read_file(path);
+  const CheckpointFile file = decode_checkpoint(bytes, path);
+  require_compatible_scene(file, scene_, registry, path);
+  if (scene_.run.steps <= file.step)
+    throw ConfigError("run.steps", std::to_string(scene_.run.steps),
+                      fmt::format("> {} (the step of the checkpoint '{}')", file.step, path), "dt",
+                      "a run started from a checkpoint goes on from its step and ends at "
+                      "run.steps; nothing would be left to run (--steps counts from step 0)");
+  StateReader r(file.payload, path);
+  s.start_from_state(r);
+  if (s.completed_steps() != file.step)
+    r.fail(fmt::format("header step {} but scheduler step {}", file.step, s.completed_steps()));
+  r.section("outputs"); // the other run's files: not this run's business
+  fresh_ = true;
+  from_path_ = path;
+  from_step_ = file.step;
 }
 
 void OutputWriter::enable_study(const Registry& registry) {
@@ -114,6 +174,11 @@ void OutputWriter::enable_study(const Registry& registry) {
   study_.rule.min_displacement = st.real("regime_displacement");
   study_.rule.noise_factor = st.real("regime_noise");
   study_.quantities = study_report(scene_, registry);
+  prepare_ = st.boolean("prepare");
+  registry_ = &registry;
+  prepare_window_ = double(st.integer("prepare_window"));
+  prepare_tolerance_ = st.real("prepare_tolerance");
+  steps_per_1e5_ = 1e5 / g.compression;
 }
 
 // v_fluid(z): mean x-velocity over y of the fluid column at x = profile_x (fluid cells only);
@@ -186,15 +251,17 @@ void OutputWriter::on_step(const Scheduler& s) {
 void OutputWriter::on_finish(const Scheduler& s) {
   write_events(s);
   verify_files();
-  if (s.stopped_early() || scene_.output.checkpoint_final) write_checkpoint(s);
-  write_summary(s, s.stopped_early()
+  // A preparation that converged stopped early by design: it is complete.
+  const bool interrupted = s.stopped_early() && !contact_.converged;
+  if (interrupted || scene_.output.checkpoint_final || prepare_) write_checkpoint(s);
+  write_summary(s, interrupted
                        ? fmt::format("interrupted (signal {}) at step {}; checkpoint written",
                                      stop_signal(), s.completed_steps())
                        : "completed");
 }
 
 bool OutputWriter::stop_requested() const {
-  return stop_signal() != 0;
+  return stop_signal() != 0 || contact_.converged;
 }
 
 std::string OutputWriter::event_path(const Scheduler& s, std::size_t i,
@@ -522,6 +589,7 @@ void OutputWriter::write_row(const Scheduler& s) {
   for (std::size_t i = 0; i < obs_.values().size(); ++i)
     row += fmt::format("{}{:.10g}", i ? "," : "", obs_.values()[i]);
   csv_.write(row + '\n');
+  if (prepare_) record_contact();
 }
 
 void OutputWriter::write_events(const Scheduler& s) {
@@ -538,7 +606,7 @@ void OutputWriter::write_events(const Scheduler& s) {
     if (!f.is_open()) {
       const std::string path = event_path(s, i, t.stream);
       // A continued run appends to the file restore() cut back; a new one starts it.
-      const bool append = first_step_ > 0 && size_of(path) > 0;
+      const bool append = first_step_ > 0 && !fresh_ && size_of(path) > 0;
       f.open(path, append);
       if (event_streams_.size() < sys.adhesion.size()) event_streams_.resize(sys.adhesion.size());
       event_streams_[i] = t.stream;
@@ -617,7 +685,29 @@ void OutputWriter::write_summary(const Scheduler& s, const std::string& status) 
     const auto x = fin.find(study_.capsule + ".com_x");
     j["study"] = study_summary(study_, dir_, status == "completed", double(s.completed_steps()),
                                x != fin.end() && x->is_number() ? x->get<double>() : NAN);
+    if (prepare_) {
+      json checks = json::array();
+      const auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+      for (const auto& c : contact_.checks)
+        checks.push_back({{"observable", c.name},
+                          {"mean", num(c.mean)},
+                          {"change_per_1e5", num(c.change)},
+                          {"change_se_per_1e5", num(c.se)},
+                          {"relative", num(c.relative)},
+                          {"held", c.held}});
+      j["study"]["prepare"] = {
+          {"converged", contact_.converged},
+          {"step", contact_.step},
+          {"window", prepare_window_},
+          {"tolerance", prepare_tolerance_},
+          {"reason", contact_.reason},
+          {"criteria", checks},
+          {"meaning", "each observable's least-squares slope over the last window, per 1e5 "
+                      "steps at s = 1; it held when |change| + 2 se <= tolerance x |mean| "
+                      "(com_z: the height above the floor)"}};
+    }
   }
+  if (fresh_) j["started_from"] = {{"checkpoint", from_path_}, {"step", from_step_}};
   write_file_atomic(dir_ + "/summary.json", j.dump(2) + "\n");
 }
 

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 namespace capsim {
 
@@ -65,7 +66,22 @@ const Schema& study_schema() {
     x.real("regime_noise", 3.0, 0, 1e6, "1",
            "... and farther than this many RMS residuals of x about its linear trend within "
            "the window (the jiggle of a bound capsule)");
-    x.time_scaling("profile_step", -1).time_scaling("regime_window", -1);
+    x.boolean("prepare", false,
+              "contact preparation: the fluid at rest (top wall velocity 0); the run ends when "
+              "the contact has converged (prepare_*), with a checkpoint that study runs start "
+              "from (capsim run SCENE --from DIR)");
+    x.integer("prepare_window", 100000, 3, 1'000'000'000'000, "dt",
+              "window over which each contact observable's trend is fitted");
+    x.real("prepare_tolerance", 0.01, 0, 1e6, "1/(1e5 dt)",
+           "converged when every contact observable changes by less than this fraction of its "
+           "value per 1e5 steps (fitted slope + 2 standard errors, at s = 1)");
+    x.text("prepare_observables", "",
+           "comma-separated timeseries columns the criterion watches ('' : <adhesion>.bonds, "
+           "<adhesion>.contact_radius if reported, <capsule>.com_z above the floor, "
+           "<substrate>.uz_min)");
+    x.time_scaling("profile_step", -1)
+        .time_scaling("regime_window", -1)
+        .time_scaling("prepare_window", -1);
     return x;
   }();
   return s;
@@ -288,6 +304,17 @@ void apply_study(Scene& scene, RawSections raw, const std::vector<std::string>& 
     notes.push_back(fmt::format("study.shear_rate = {} sets {} = {:.6g} (H = {} dx, at s = 1)",
                                 st.real("shear_rate"), k, target, H));
     set_by_control.push_back({&b.fluid, "wall_velocity"});
+  }
+  if (st.boolean("prepare")) {
+    // The paper's preparation (sec. 2.3): the capsule settles in a quiescent fluid.
+    if (auto r = b.fluid.roles->find("wall_velocity"); r != b.fluid.roles->end()) {
+      const ParamSpec* spec = b.fluid.schema->find(r->second);
+      CAPSIM_CHECK(spec, "role key not in schema: " + r->second);
+      const_cast<ModuleSpec*>(b.fluid.spec)->params.set(*spec, 0.0, b.fluid.spec->key_path);
+      b.fluid.props["wall_velocity"] = 0.0;
+      notes.push_back(fmt::format("study.prepare: the fluid at rest ({}.{} = 0)",
+                                  b.fluid.spec->key_path, r->second));
+    }
   }
   // Keys a control set are at s = 1; the rest of the raw values already hold `applied`.
   if (applied != 1.0)
@@ -628,6 +655,98 @@ double slip_ratio(const std::vector<double>& steps, const std::vector<double>& o
     }
   if (n == 0 || v == 0) return std::numeric_limits<double>::quiet_NaN();
   return wr / v;
+}
+
+std::vector<ContactCriterion> contact_criteria(const Scene& scene, const Registry& registry,
+                                               const std::vector<std::string>& available) {
+  CAPSIM_CHECK(scene.study.has_value(), "contact_criteria: scene has no study section");
+  const Bodies b = find_modules(scene, registry);
+  const ParamSet& st = scene.study->params;
+  const std::string cap = st.text("capsule");
+  const double floor = channel_floor(b);
+  const auto has = [&](const std::string& n) {
+    return std::find(available.begin(), available.end(), n) != available.end();
+  };
+  std::vector<ContactCriterion> c;
+  const auto add = [&](const std::string& name) {
+    c.push_back({name, name == cap + ".com_z" ? floor : 0.0});
+  };
+  const std::string list = st.text("prepare_observables");
+  if (list.empty()) {
+    const std::string adh = b.has_adhesion ? b.adhesion.spec->name : "";
+    for (const std::string& n : {adh + ".bonds", adh + ".contact_radius", cap + ".com_z",
+                                 b.has_substrate ? b.substrate.spec->name + ".uz_min" : ""})
+      if (!n.empty() && n.front() != '.' && has(n)) add(n);
+    if (c.empty())
+      throw ConfigError("study.prepare_observables", "''",
+                        "the names of timeseries columns, comma-separated", "",
+                        "none of the default contact observables is reported by this scene");
+    return c;
+  }
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto a = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+    if (a == std::string::npos) continue;
+    const std::string name = item.substr(a, e - a + 1);
+    if (!has(name)) {
+      std::string names;
+      for (const auto& n : available)
+        if (n != "step" && n != "time") names += (names.empty() ? "" : ", ") + n;
+      throw ConfigError("study.prepare_observables", "'" + name + "'", "one of: " + names, "",
+                        "not an observable of this scene");
+    }
+    add(name);
+  }
+  if (c.empty())
+    throw ConfigError("study.prepare_observables", "'" + list + "'",
+                      "the names of timeseries columns, comma-separated", "", "no names given");
+  return c;
+}
+
+ContactConvergence check_contact(const std::vector<double>& steps,
+                                 const std::vector<std::vector<double>>& series,
+                                 const std::vector<ContactCriterion>& criteria, double window,
+                                 double tolerance, double steps_per_1e5) {
+  CAPSIM_CHECK(series.size() == criteria.size(), "check_contact: one series per criterion");
+  ContactConvergence r;
+  if (steps.empty()) {
+    r.reason = "no rows yet";
+    return r;
+  }
+  r.step = steps.back();
+  const double t1 = steps.back(), t0 = t1 - window;
+  const bool long_enough = steps.front() <= t0;
+  bool all = long_enough;
+  std::string held, failed;
+  for (std::size_t i = 0; i < criteria.size(); ++i) {
+    const LinearTrend f = fit_trend(steps, series[i], t0, t1);
+    ContactCheck c;
+    c.name = criteria[i].name;
+    c.mean = f.mean - criteria[i].reference;
+    c.change = f.slope * steps_per_1e5;
+    c.se = f.se * steps_per_1e5;
+    c.bound = std::abs(c.change) + kContactSigmas * c.se;
+    c.relative = c.mean != 0 ? c.bound / std::abs(c.mean) : (c.bound == 0 ? 0.0 : INFINITY);
+    c.held = long_enough && std::isfinite(c.bound) && c.bound <= tolerance * std::abs(c.mean);
+    all = all && c.held;
+    const std::string line = fmt::format("{} {:.3g} (mean {:.6g}, change {:.3g} +- {:.2g} per "
+                                         "1e5 steps)",
+                                         c.name, c.relative, c.mean, c.change, c.se);
+    (c.held ? held : failed) += (c.held ? held : failed).empty() ? line : "; " + line;
+    r.checks.push_back(c);
+  }
+  r.converged = all;
+  if (!long_enough)
+    r.reason = fmt::format("the rows span {} steps, less than the window of {}", t1 - steps.front(),
+                           window);
+  else if (all)
+    r.reason = fmt::format("every criterion held (relative change per 1e5 steps <= {}): {}",
+                           tolerance, held);
+  else
+    r.reason = fmt::format("not converged (relative change per 1e5 steps above {}): {}{}",
+                           tolerance, failed, held.empty() ? "" : "; held: " + held);
+  return r;
 }
 
 } // namespace capsim

@@ -363,6 +363,113 @@ TEST_CASE("slip ratio: mean omega_y r_mean over mean vcom_x in a window", "[stud
   CHECK(std::isnan(slip_ratio(t, w, r, v, 2000, 3000)));
 }
 
+TEST_CASE("contact convergence on synthetic series: an exponential approach, noise, a window "
+          "not yet full",
+          "[study][prepare]") {
+  // Rows every 1000 steps at s = 10 (1e5 steps at s = 1 are 1e4 raw steps); window 2e4.
+  const double per_1e5 = 1e4, window = 2e4, tol = 0.01;
+  const std::vector<ContactCriterion> crit = {{"glue.bonds", 0}, {"capsule.com_z", 7.5}};
+  std::vector<double> t;
+  for (int i = 0; i <= 200; ++i)
+    t.push_back(1000.0 * i);
+  // Bonds approach 2000 and the height above the floor 9.5 - 7.5 = 2 dx, as exp(-t/tau)
+  // with tau = 2e4 raw steps. The bonds' relative change per 1e5 steps is
+  // (1000/tau) e^{-t/tau} 1e4 / (2000 - 1000 e^{-t/tau}) ~ 0.25 e^{-t/tau}: below 1 % after
+  // t = tau ln 25 = 6.4e4; the height's (1/tau) e^{-t/tau} 1e4 / 2 = 0.25 e^{-t/tau} too.
+  const double tau = 2e4;
+  std::vector<double> bonds, z;
+  for (double v : t) {
+    bonds.push_back(2000 - 1000 * std::exp(-v / tau));
+    z.push_back(9.5 + std::exp(-v / tau));
+  }
+  auto upto = [&](std::size_t rows) {
+    std::vector<double> tt(t.begin(), t.begin() + long(rows));
+    std::vector<std::vector<double>> ss = {
+        std::vector<double>(bonds.begin(), bonds.begin() + long(rows)),
+        std::vector<double>(z.begin(), z.begin() + long(rows))};
+    return check_contact(tt, ss, crit, window, tol, per_1e5);
+  };
+  // Not a whole window of rows yet.
+  ContactConvergence c = upto(10);
+  CHECK_FALSE(c.converged);
+  CHECK_THAT(c.reason, Catch::Contains("less than the window"));
+  // At 4e4 the rate is 0.25 e^{-2}: 3.4 % and 1.7 %: neither holds, and the reason says so.
+  c = upto(41);
+  CHECK_FALSE(c.converged);
+  REQUIRE(c.checks.size() == 2);
+  CHECK_FALSE(c.checks[0].held);
+  CHECK_FALSE(c.checks[1].held);
+  CHECK(c.checks[1].mean == Approx(2 + std::exp(-1.5)).epsilon(0.01)); // above the floor
+  CHECK_THAT(c.reason, Catch::StartsWith("not converged") && Catch::Contains("glue.bonds") &&
+                           Catch::Contains("capsule.com_z"));
+  // The first row at which it holds lies shortly after 6.4e4 (the fit is centred a half
+  // window back, where the rate is higher: e^{1/2} later, t ~ 7.4e4).
+  std::size_t first = 0;
+  for (std::size_t rows = 21; rows <= t.size() && !first; ++rows)
+    if (upto(rows).converged) first = rows - 1;
+  CHECK(t[first] > 6.4e4);
+  CHECK(t[first] < 8.5e4);
+  c = upto(first + 1);
+  CHECK(c.checks[0].held);
+  CHECK(c.checks[1].held);
+  CHECK(c.checks[0].relative <= tol);
+  CHECK_THAT(c.reason, Catch::StartsWith("every criterion held"));
+  CHECK(c.step == t[first]);
+  // A flat series with noise: the standard errors count, so a short window cannot prove a
+  // change below 1 % of a noisy count, a long one can.
+  std::mt19937_64 gen(3);
+  std::normal_distribution<double> normal;
+  std::vector<double> flat, height;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    flat.push_back(2000 + 40 * normal(gen)); // 2 % noise
+    height.push_back(9.5);
+  }
+  const std::vector<std::vector<double>> noisy = {flat, height};
+  CHECK_FALSE(check_contact(t, noisy, crit, 5e3, tol, per_1e5).converged);
+  CHECK(check_contact(t, noisy, crit, 1.5e5, tol, per_1e5).converged);
+  // A criterion at exactly zero (no indentation of a rigid floor) holds when it does not
+  // change, and fails when it does.
+  const std::vector<ContactCriterion> zero = {{"substrate.uz_min", 0}};
+  CHECK(
+      check_contact(t, {std::vector<double>(t.size(), 0.0)}, zero, window, tol, per_1e5).converged);
+  std::vector<double> tilt; // mean 0 over the last window, but changing
+  for (double v : t)
+    tilt.push_back((v - 1.9e5) * 1e-4);
+  CHECK_FALSE(check_contact(t, {tilt}, zero, window, tol, per_1e5).converged);
+}
+
+TEST_CASE("contact criteria: the defaults read the observables by name, unknown names are "
+          "refused",
+          "[study][prepare]") {
+  Registry reg;
+  register_builtin_modules(reg);
+  const Scene s = load_scene_file(kPaper, reg, {"study.prepare=true"});
+  CHECK(s.fluid->params.real("top_wall_velocity") == 0.0); // the fluid at rest
+  const std::vector<std::string> have = {"step", "bonds.bonds", "capsule.com_z", "substrate.uz_min",
+                                         "capsule.com_x"};
+  auto c = contact_criteria(s, reg, have);
+  REQUIRE(c.size() == 3);
+  CHECK(c[0].name == "bonds.bonds");
+  CHECK(c[1].name == "capsule.com_z");
+  CHECK(c[1].reference == 7.5); // the substrate's top
+  CHECK(c[2].name == "substrate.uz_min");
+  // The contact radius joins them where the adhesion reports it.
+  auto with_radius = have;
+  with_radius.push_back("bonds.contact_radius");
+  CHECK(contact_criteria(s, reg, with_radius)[1].name == "bonds.contact_radius");
+  const Scene t = load_scene_file(
+      kPaper, reg, {"study.prepare=true", "study.prepare_observables=capsule.com_x, bonds.bonds"});
+  c = contact_criteria(t, reg, have);
+  REQUIRE(c.size() == 2);
+  CHECK(c[0].name == "capsule.com_x");
+  CHECK(c[0].reference == 0);
+  const Scene u =
+      load_scene_file(kPaper, reg, {"study.prepare=true", "study.prepare_observables=bonds.nope"});
+  CHECK_THROWS_WITH(contact_criteria(u, reg, have), Catch::Contains("study.prepare_observables") &&
+                                                        Catch::Contains("bonds.nope") &&
+                                                        Catch::Contains("capsule.com_z"));
+}
+
 TEST_CASE("the shipped sweep files of the paper's study load, and every point's scene with them",
           "[study][sweep]") {
   Registry reg;

@@ -128,14 +128,21 @@ public:
   /// Runs the stability guards but not the initial geometry update: links, flags and the
   /// coupling's buffers come from the checkpoint, so the continued run is bit-identical.
   void load_state(StateReader& in);
+  /// Starts a new run from the state save_state wrote (capsim run --from): the same as
+  /// load_state (the step counter goes on from the checkpoint's step), except that the scene's
+  /// run.seed may differ from the one the state was written with (later random draws use the
+  /// scene's) and the phase timings start at zero.
+  void start_from_state(StateReader& in);
 
 private:
+  void load(StateReader& in, bool new_run);
   void check_finite() const;
   System& sys_;
   mutable std::int64_t checked_step_ = -1; ///< the step check_finite() last passed
   RunConfig run_;
   Log log_;
   std::int64_t step_ = 0;
+  std::int64_t timed_from_ = 0; ///< step the phase timings start at (start_from_state)
   bool initialised_ = false;
   bool stopped_early_ = false;
   std::array<double, phase_count> seconds_{};

@@ -139,6 +139,43 @@ double slip_ratio(const std::vector<double>& steps, const std::vector<double>& o
                   const std::vector<double>& r_mean, const std::vector<double>& vcom_x, double a,
                   double b);
 
+/// Contact preparation (study.prepare): what the convergence criterion watches. Each
+/// criterion is a timeseries column; its value is taken relative to `reference` (the channel
+/// floor for the capsule's com_z, so that the centre's height above the floor is tested).
+struct ContactCriterion {
+  std::string name;
+  double reference = 0;
+};
+/// The criteria of study.prepare_observables, checked against the observables a run reports
+/// (`available`, timeseries column names); ConfigError names an unknown one.
+std::vector<ContactCriterion> contact_criteria(const Scene& scene, const Registry& registry,
+                                               const std::vector<std::string>& available);
+/// A criterion holds when its fitted change plus kContactSigmas standard errors is at most
+/// the tolerance times its value: the data show that it changes less than that.
+inline constexpr double kContactSigmas = 2.0;
+struct ContactCheck {
+  std::string name;
+  double mean = 0;     ///< window mean minus the reference
+  double change = 0;   ///< fitted slope per 1e5 steps (at s = 1)
+  double se = 0;       ///< its standard error (fit_trend)
+  double bound = 0;    ///< |change| + kContactSigmas se
+  double relative = 0; ///< bound / |mean|
+  bool held = false;   ///< bound <= tolerance |mean|, over a full window
+};
+struct ContactConvergence {
+  bool converged = false; ///< every criterion held
+  double step = 0;        ///< the last row's step
+  std::vector<ContactCheck> checks;
+  std::string reason; ///< which criteria held and which did not, with their numbers
+};
+/// The convergence of a contact at the last row: each series (one per criterion, rows at
+/// `steps`) fitted over the last `window` steps (fit_trend); needs rows over a whole window.
+/// steps_per_1e5: raw steps that make 1e5 steps at s = 1 (1e5 / s).
+ContactConvergence check_contact(const std::vector<double>& steps,
+                                 const std::vector<std::vector<double>>& series,
+                                 const std::vector<ContactCriterion>& criteria, double window,
+                                 double tolerance, double steps_per_1e5);
+
 namespace detail {
 /// Applies the controls and the time compression of scene.study to the scene's raw values.
 /// `given` holds the key paths the scene file gave explicitly ("fluid.top_wall_velocity",

@@ -53,6 +53,13 @@ CheckpointFile decode_checkpoint(std::string_view bytes, const std::string& orig
 /// Throws CheckpointError unless the checkpoint was written for this scene; the message quotes
 /// the first line that differs.
 void require_same_scene(const CheckpointFile& file, const Scene& scene, const std::string& origin);
+/// For a new run started from a checkpoint (capsim run --from): throws CheckpointError unless
+/// the scene has the same structure as the one the checkpoint was written for (fluid model
+/// and box, bodies with their names, models and node counts, coupling, adhesion instances and
+/// the bodies they join, the study's time compression), naming every difference. Other keys
+/// may differ.
+void require_compatible_scene(const CheckpointFile& file, const Scene& scene,
+                              const Registry& registry, const std::string& origin);
 /// Reads a whole file (IoError if it cannot be read).
 std::string read_file(const std::string& path);
 

@@ -84,6 +84,19 @@ public:
   /// The same from the bytes of a checkpoint; verify_checksum = false only for the fuzzer.
   void restore_bytes(Scheduler& s, std::string_view bytes, const std::string& origin,
                      bool verify_checksum = true);
+  /// Starts a new run from another run's checkpoint (capsim run --from; docs/checkpoint.md):
+  /// checks that it fits the scene (io::require_compatible_scene), that run.steps lies
+  /// beyond its step, and restores the modules' state with Scheduler::start_from_state: the
+  /// step counter goes on from the checkpoint's step, the scene's keys (shear, rates, seed)
+  /// apply from there, and this writer starts its own outputs (the other run's are not
+  /// touched). Call before Scheduler::run. Throws CheckpointError, ConfigError.
+  void start_from(Scheduler& s, const std::string& checkpoint_path, const Registry& registry);
+  /// For a study with study.prepare: the contact's convergence at the last timeseries row
+  /// (check_contact); once it has converged the run stops (stop_requested) and on_finish
+  /// writes the checkpoint. A preparation always writes a final checkpoint.
+  bool preparing() const { return prepare_; }
+  const ContactConvergence& contact() const { return contact_; }
+
   /// Writes <dir>/checkpoint.ckpt now (atomically).
   void write_checkpoint(const Scheduler& s);
   /// After a failure: snapshots and the state archive of the failing state in <dir>/failure/.
@@ -135,6 +148,21 @@ private:
   std::vector<std::string> event_streams_; ///< stream name per adhesion instance, once known
 
   StudyOutputs study_;
+  // A run started by start_from(): its outputs are new although the step counter is not 0.
+  bool fresh_ = false;
+  std::string from_path_;
+  std::int64_t from_step_ = 0;
+  // study.prepare: the criterion's observables at every timeseries row.
+  bool prepare_ = false;
+  const Registry* registry_ = nullptr;
+  double prepare_window_ = 0, prepare_tolerance_ = 0, steps_per_1e5_ = 1e5;
+  std::vector<ContactCriterion> criteria_;
+  std::vector<std::size_t> criteria_column_;
+  std::vector<double> prepare_steps_;
+  std::vector<std::vector<double>> prepare_series_;
+  ContactConvergence contact_;
+  void start_contact(const Scheduler& s, bool continued);
+  void record_contact();
   void write_profiles(const Scheduler& s) const;
   void write_adhesion_state(const Scheduler& s) const;
 };
