@@ -560,6 +560,8 @@ int cmd_run(const capsim::Registry& reg, const Args& a) {
   std::cout << fmt::format("completed {} steps in {:.2f} s ({:.1f} MLUPS); outputs in {}/\n",
                            scheduler.completed_steps(), scheduler.total_seconds(),
                            scheduler.lattice_updates_per_second() * 1e-6, scene.output.dir);
+  if (!output.regime_label().empty() && !output.preparing())
+    std::cout << "regime: " << output.regime_label() << "\n";
   if (output.preparing()) {
     const auto& c = output.contact();
     if (c.converged)

@@ -21,6 +21,8 @@ std::vector<std::pair<std::string, long long>> intervals(const capsim::Scene& sc
   if (scene.study) {
     v.emplace_back("study.regime_window", scene.study->params.integer("regime_window"));
     v.emplace_back("study.profile_step", scene.study->params.integer("profile_step"));
+    if (scene.study->params.boolean("prepare"))
+      v.emplace_back("study.prepare_window", scene.study->params.integer("prepare_window"));
   }
   return v;
 }

@@ -685,6 +685,7 @@ void OutputWriter::write_summary(const Scheduler& s, const std::string& status) 
     const auto x = fin.find(study_.capsule + ".com_x");
     j["study"] = study_summary(study_, dir_, status == "completed", double(s.completed_steps()),
                                x != fin.end() && x->is_number() ? x->get<double>() : NAN);
+    regime_label_ = j["study"].value("regime_label", std::string());
     if (prepare_) {
       json checks = json::array();
       const auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };

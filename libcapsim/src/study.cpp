@@ -438,29 +438,8 @@ namespace {
 // than 3 rows (a line through 2 points has no residual to measure).
 double window_jiggle(const std::vector<double>& steps, const std::vector<double>& x, double a,
                      double b) {
-  const auto lo = std::size_t(std::lower_bound(steps.begin(), steps.end(), a) - steps.begin());
-  const auto hi = std::size_t(std::upper_bound(steps.begin(), steps.end(), b) - steps.begin());
-  if (hi < lo + 3) return 0.0;
-  const double n = double(hi - lo);
-  double mt = 0, mx = 0;
-  for (std::size_t i = lo; i < hi; ++i) {
-    mt += steps[i];
-    mx += x[i];
-  }
-  mt /= n;
-  mx /= n;
-  double stt = 0, stx = 0;
-  for (std::size_t i = lo; i < hi; ++i) {
-    stt += (steps[i] - mt) * (steps[i] - mt);
-    stx += (steps[i] - mt) * (x[i] - mx);
-  }
-  const double slope = stt > 0 ? stx / stt : 0.0;
-  double ss = 0;
-  for (std::size_t i = lo; i < hi; ++i) {
-    const double e = x[i] - mx - slope * (steps[i] - mt);
-    ss += e * e;
-  }
-  return std::sqrt(ss / n);
+  const LinearTrend f = fit_trend(steps, x, a, b);
+  return f.rows < 3 ? 0.0 : f.rms;
 }
 } // namespace
 
@@ -556,6 +535,12 @@ LinearTrend fit_trend(const std::vector<double>& steps, const std::vector<double
     sty += (steps[i] - mt) * (y[i] - my);
   }
   f.slope = stt > 0 ? sty / stt : 0.0;
+  double ss = 0;
+  for (std::size_t i = lo; i < hi; ++i) {
+    const double e = y[i] - my - f.slope * (steps[i] - mt);
+    ss += e * e;
+  }
+  f.rms = std::sqrt(ss / n);
   if (f.rows < 3 || !(stt > 0)) {
     f.se = std::numeric_limits<double>::quiet_NaN();
     return f;

@@ -96,6 +96,7 @@ struct LinearTrend {
   double slope = 0; ///< [unit of y per step]
   double se = 0;    ///< standard error of the slope; NaN with fewer than 3 rows
   double mean = 0;  ///< mean of y over the rows
+  double rms = 0;   ///< RMS residual of the rows about the line
   std::size_t rows = 0;
   std::size_t block = 0; ///< rows per block of the largest estimate (the one reported)
 };

@@ -96,6 +96,8 @@ public:
   /// writes the checkpoint. A preparation always writes a final checkpoint.
   bool preparing() const { return prepare_; }
   const ContactConvergence& contact() const { return contact_; }
+  /// For a study: summary.json's study.regime_label as last written ("" before).
+  const std::string& regime_label() const { return regime_label_; }
 
   /// Writes <dir>/checkpoint.ckpt now (atomically).
   void write_checkpoint(const Scheduler& s);
@@ -161,6 +163,7 @@ private:
   std::vector<double> prepare_steps_;
   std::vector<std::vector<double>> prepare_series_;
   ContactConvergence contact_;
+  mutable std::string regime_label_;
   void start_contact(const Scheduler& s, bool continued);
   void record_contact();
   void write_profiles(const Scheduler& s) const;
