@@ -27,6 +27,15 @@ const ModuleSpec& spec_of(const Scene& s, const std::string& name) {
   return s.bodies.front();
 }
 
+/// x_of(t) at every step of t.
+template <class F>
+std::vector<double> sample(const std::vector<double>& t, F x_of) {
+  std::vector<double> x;
+  for (double v : t)
+    x.push_back(x_of(v));
+  return x;
+}
+
 const std::string kPaper = std::string(CAPSIM_SOURCE_DIR) + "/examples/paper/paper.yaml";
 
 } // namespace
@@ -158,12 +167,7 @@ TEST_CASE("regime rule: stationary, rolling, saltation, stopped after moving", "
   std::vector<double> t;
   for (int i = 0; i <= 20000; i += 100)
     t.push_back(i);
-  auto run = [&](auto x_of) {
-    std::vector<double> x;
-    for (double s : t)
-      x.push_back(x_of(s));
-    return classify_regime(t, x, rule);
-  };
+  auto run = [&](auto x_of) { return classify_regime(t, sample(t, x_of), rule); };
   // Jiggle of 0.1 dx: below the displacement threshold, stationary.
   auto r = run([](double s) { return 10 + 0.1 * std::sin(s / 300); });
   CHECK(r.regime == "stationary");
@@ -237,12 +241,7 @@ TEST_CASE("creep and resolution next to the label: a pure creep, a noisy rest, a
   std::vector<double> t;
   for (int i = 0; i <= 200000; i += 100)
     t.push_back(i);
-  auto series = [&](auto x_of) {
-    std::vector<double> x;
-    for (double v : t)
-      x.push_back(x_of(v));
-    return x;
-  };
+  auto series = [&](auto x_of) { return sample(t, x_of); };
   // Pure creep at 0.01 gamma_dot R: below the rule's velocity, so stationary; the creep is
   // exact and resolved, 1e-5 x 2e6 / s = 2 dx over the paper's run.
   {

@@ -57,6 +57,16 @@ std::string error_of(const std::string& yaml) {
 
 const std::string kHead = "scene: scene.yaml\nout: OUT\n";
 
+/// The sweep of `yaml` with its outputs in the (emptied) folder `out`.
+Sweep sweep_in(const std::string& out, const std::string& yaml) {
+  fs::remove_all(out);
+  Sweep s = load(yaml);
+  s.out = out;
+  for (auto& r : s.runs)
+    r.dir = s.runs_dir() + "/" + r.id;
+  return s;
+}
+
 std::string slurp(const std::string& path) {
   std::ifstream in(path);
   std::stringstream s;
@@ -166,11 +176,7 @@ TEST_CASE("observables are checked against the names a run reports", "[sweep]") 
 
 TEST_CASE("run folders: what a run needs next, and aggregation", "[sweep]") {
   const std::string out = workdir() + "/agg";
-  fs::remove_all(out);
-  Sweep s = load(kHead + "replicas: 3\ngrid: {bodies.a.k: [0.01, 0.02]}\n");
-  s.out = out;
-  for (auto& r : s.runs)
-    r.dir = s.runs_dir() + "/" + r.id;
+  Sweep s = sweep_in(out, kHead + "replicas: 3\ngrid: {bodies.a.k: [0.01, 0.02]}\n");
   auto summary = [&](std::size_t i, const std::string& status, double v) {
     begin_attempt(s.runs[i]);
     write_file_atomic(s.runs[i].dir + "/summary.json",
@@ -241,11 +247,7 @@ TEST_CASE("run folders: what a run needs next, and aggregation", "[sweep]") {
 TEST_CASE("regime columns carry the creep velocity, its error and the resolution",
           "[sweep][creep]") {
   const std::string out = workdir() + "/creep";
-  fs::remove_all(out);
-  Sweep s = load(kHead + "replicas: 2\ngrid: {bodies.a.k: [0.01]}\n");
-  s.out = out;
-  for (auto& r : s.runs)
-    r.dir = s.runs_dir() + "/" + r.id;
+  Sweep s = sweep_in(out, kHead + "replicas: 2\ngrid: {bodies.a.k: [0.01]}\n");
   auto summary = [&](std::size_t i, double v, double se, bool resolved) {
     begin_attempt(s.runs[i]);
     write_file_atomic(
