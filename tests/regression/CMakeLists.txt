@@ -88,7 +88,8 @@ if(Python3_FOUND AND TARGET capsim::lbm_d3q19 AND TARGET capsim::lsm_shell AND
   if(_usability_python)
     set(_usability_args --python ${_usability_python})
   endif()
-  foreach(case help helpers units warnings overwrite check_sweep vtp bench slurm small readme regime)
+  foreach(case help helpers units warnings overwrite check_sweep vtp bench slurm small readme regime
+                from)
     add_test(NAME regression:usability_${case}
       COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/driver_usability_cases.py
         --driver $<TARGET_FILE:capsim_driver> --source ${PROJECT_SOURCE_DIR}

@@ -23,6 +23,10 @@ bench      `capsim bench lbm` honours --threads and OMP_NUM_THREADS.
 slurm      the Slurm script: `cd ... || exit 1`, placeholders, no array throttle by default.
 small      summary.json "final_units"; scene.yaml numbers as written; plot titles.
 regime     a sweep whose runs are all undetermined labels its points undetermined.
+from       a contact preparation (study.prepare) stops when converged and writes its
+           checkpoint; `run SCENE --from DIR` starts a new run from it in another folder and
+           prints the regime label; --from into the checkpoint's own folder, a scene that does
+           not fit, a missing checkpoint and --from with --restart are refused (exit 2).
 readme     the README's install, snapshot and demo statements hold.
 """
 import argparse
@@ -473,7 +477,53 @@ def case_regime():
           f"summary.csv labels undetermined points {[p['regime'] for p in points]}")
 
 
-cases = {"regime": case_regime, "readme": case_readme, "help": case_help, "helpers": case_helpers, "units": case_units,
+TINY_STUDY = """run: {steps: 400, seed: 3, threads: 1}
+output: {timeseries_interval: 10, progress: false, plots: false}
+fluid: {model: lbm_d3q19, nx: 24, ny: 24, nz: 20, tau: 1.0, top_wall_start_step: 0}
+bodies:
+  - {name: capsule, model: lsm_shell, center: [12, 12, 11.0], radius: 6.0, subdivisions: 2,
+     k: 0.05, mass: 3.0}
+  - {name: substrate, model: lsm_substrate, nx: 26, ny: 26, nz: 4, origin: [-0.5, -0.5, -0.5],
+     k: 0.01}
+coupling: {model: bounce_back}
+adhesion:
+  - {name: glue, model: bell, between: [capsule, substrate], kappa: 1.0e-4, k_on: 2.0e-2,
+     k_off: 5.0e-3}
+study: {capsule: capsule, substrate: substrate, adhesion: glue, shear_rate: 50.0,
+        regime_window: 50}
+"""
+
+
+def case_from():
+    write("tiny.yaml", TINY_STUDY)
+    rc, out = run("run", "tiny.yaml", "--out", "prep", "--quiet", "--set", "study.prepare=true",
+                  "--set", "study.prepare_window=100", "--set", "study.prepare_tolerance=1e6")
+    check(rc == 0 and "contact converged at step 100" in out and "--from prep" in out,
+          f"preparation: {rc}\n{out}")
+    check(os.path.exists(os.path.join(a.work, "prep", "checkpoint.ckpt")),
+          "the preparation wrote its checkpoint")
+    rc, out = run("run", "tiny.yaml", "--from", "prep", "--out", "flow", "--quiet")
+    check(rc == 0 and "regime: " in out and "gamma_dot R" in out, f"--from: {rc}\n{out}")
+    with open(os.path.join(a.work, "flow", "summary.json")) as f:
+        j = json.load(f)
+    check(j["started_from"]["step"] == 100 and j["steps"] == 400 and j["first_step"] == 100,
+          f"summary of the run started from the checkpoint: {j.get('started_from')}")
+    with open(os.path.join(a.work, "flow", "timeseries.csv")) as f:
+        rows = list(csv.reader(f))
+    check(rows[1][0] == "100" and rows[-1][0] == "400", f"rows {rows[1][0]} ... {rows[-1][0]}")
+    rc, out = run("run", "tiny.yaml", "--from", "prep", "--out", "prep", "--quiet")
+    check(rc == 2 and "folder of the checkpoint" in out, f"--from into its own folder: {out}")
+    rc, out = run("run", "tiny.yaml", "--from", "prep/checkpoint.ckpt", "--out", "f2", "--quiet",
+                  "--set", "fluid.nx=26", "--set", "bodies.substrate.nx=28")
+    check(rc == 2 and "does not fit" in out and "fluid box: checkpoint 24 x 24 x 20" in out,
+          f"a scene that does not fit: {rc}\n{out}")
+    rc, out = run("run", "tiny.yaml", "--from", "nowhere", "--out", "f3", "--quiet")
+    check(rc == 2 and "no such checkpoint" in out, f"a missing checkpoint: {rc}\n{out}")
+    rc, out = run("run", "--restart", "prep", "--from", "prep", "--quiet")
+    check(rc == 2 and "exclude each other" in out, f"--from with --restart: {rc}\n{out}")
+
+
+cases = {"regime": case_regime, "from": case_from, "readme": case_readme, "help": case_help, "helpers": case_helpers, "units": case_units,
          "warnings": case_warnings, "overwrite": case_overwrite,
          "check_sweep": case_check_sweep, "vtp": case_vtp, "bench": case_bench,
          "slurm": case_slurm, "small": case_small}
