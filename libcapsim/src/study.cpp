@@ -78,7 +78,7 @@ const Schema& study_schema() {
     x.text("prepare_observables", "",
            "comma-separated timeseries columns the criterion watches ('' : <adhesion>.bonds, "
            "<adhesion>.contact_radius if reported, <capsule>.com_z above the floor, "
-           "<substrate>.uz_mean)");
+           "<substrate>.uz_min)");
     x.time_scaling("profile_step", -1)
         .time_scaling("regime_window", -1)
         .time_scaling("prepare_window", -1);
@@ -660,7 +660,7 @@ std::vector<ContactCriterion> contact_criteria(const Scene& scene, const Registr
   if (list.empty()) {
     const std::string adh = b.has_adhesion ? b.adhesion.spec->name : "";
     for (const std::string& n : {adh + ".bonds", adh + ".contact_radius", cap + ".com_z",
-                                 b.has_substrate ? b.substrate.spec->name + ".uz_mean" : ""})
+                                 b.has_substrate ? b.substrate.spec->name + ".uz_min" : ""})
       if (!n.empty() && n.front() != '.' && has(n)) add(n);
     if (c.empty())
       throw ConfigError("study.prepare_observables", "''",

@@ -444,14 +444,14 @@ TEST_CASE("contact criteria: the defaults read the observables by name, unknown 
   register_builtin_modules(reg);
   const Scene s = load_scene_file(kPaper, reg, {"study.prepare=true"});
   CHECK(s.fluid->params.real("top_wall_velocity") == 0.0); // the fluid at rest
-  const std::vector<std::string> have = {"step", "bonds.bonds", "capsule.com_z",
-                                         "substrate.uz_mean", "capsule.com_x"};
+  const std::vector<std::string> have = {"step", "bonds.bonds", "capsule.com_z", "substrate.uz_min",
+                                         "capsule.com_x"};
   auto c = contact_criteria(s, reg, have);
   REQUIRE(c.size() == 3);
   CHECK(c[0].name == "bonds.bonds");
   CHECK(c[1].name == "capsule.com_z");
   CHECK(c[1].reference == 7.5); // the substrate's top
-  CHECK(c[2].name == "substrate.uz_mean");
+  CHECK(c[2].name == "substrate.uz_min");
   // The contact radius joins them where the adhesion reports it.
   auto with_radius = have;
   with_radius.push_back("bonds.contact_radius");
