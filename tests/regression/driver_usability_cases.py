@@ -26,7 +26,8 @@ regime     a sweep whose runs are all undetermined labels its points undetermine
 from       a contact preparation (study.prepare) stops when converged and writes its
            checkpoint; `run SCENE --from DIR` starts a new run from it in another folder and
            prints the regime label; --from into the checkpoint's own folder, a scene that does
-           not fit, a missing checkpoint and --from with --restart are refused (exit 2).
+           not fit, a missing checkpoint and --from with --restart are refused (exit 2); a
+           run started so, split and restarted, writes the rows of the run straight through.
 readme     the README's install, snapshot and demo statements hold.
 """
 import argparse
@@ -511,6 +512,16 @@ def case_from():
     with open(os.path.join(a.work, "flow", "timeseries.csv")) as f:
         rows = list(csv.reader(f))
     check(rows[1][0] == "100" and rows[-1][0] == "400", f"rows {rows[1][0]} ... {rows[-1][0]}")
+    # A run started from a checkpoint checkpoints and restarts like any other: split at step
+    # 300 and restarted to 400, it writes the same rows as the run straight to 400.
+    rc, out = run("run", "tiny.yaml", "--from", "prep", "--out", "split", "--quiet", "--steps",
+                  "300", "--set", "output.checkpoint_interval=100")
+    check(rc == 0, f"--from to step 300: {rc}\n{out}")
+    rc, out = run("run", "--restart", "split", "--steps", "400", "--quiet")
+    check(rc == 0, f"--restart of a run started --from: {rc}\n{out}")
+    with open(os.path.join(a.work, "split", "timeseries.csv")) as f:
+        check(f.read() == open(os.path.join(a.work, "flow", "timeseries.csv")).read(),
+              "the restarted run's timeseries equals the run straight to step 400")
     rc, out = run("run", "tiny.yaml", "--from", "prep", "--out", "prep", "--quiet")
     check(rc == 2 and "folder of the checkpoint" in out, f"--from into its own folder: {out}")
     rc, out = run("run", "tiny.yaml", "--from", "prep/checkpoint.ckpt", "--out", "f2", "--quiet",
