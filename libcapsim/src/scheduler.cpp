@@ -376,10 +376,6 @@ void Scheduler::load(StateReader& in, bool new_run) {
   }
   in.section("timing");
   in.get("phase_seconds", std::span<double>(seconds_));
-  if (new_run) { // the new run's timing table covers its own steps
-    seconds_.fill(0.0);
-    timed_from_ = step;
-  }
   for (const auto* b : body_ptrs_)
     b->check_stability(1.0);
   step_ = step;
@@ -399,22 +395,21 @@ double Scheduler::lattice_updates_per_second() const {
   if (!sys_.fluid) return 0;
   const double t =
       seconds_[int(Phase::fluid_boundaries)] + seconds_[int(Phase::fluid_collide_stream)];
-  return t > 0 ? double(sys_.fluid->extent().cells()) * double(step_ - timed_from_) / t : 0;
+  return t > 0 ? double(sys_.fluid->extent().cells()) * double(step_) / t : 0;
 }
 
 std::string Scheduler::timing_table() const {
   const double total = total_seconds();
-  const std::int64_t timed = step_ - timed_from_;
   std::string s =
       fmt::format("{:<22} {:>12} {:>8} {:>12}\n", "phase", "seconds", "share", "ms/step");
   for (int p = 0; p < phase_count; ++p) {
     const double sec = seconds_[p];
     s += fmt::format("{:<22} {:>12.4f} {:>7.1f}% {:>12.5f}\n", to_string(Phase(p)), sec,
                      total > 0 ? 100 * sec / total : 0.0,
-                     timed > 0 ? 1e3 * sec / double(timed) : 0.0);
+                     step_ > 0 ? 1e3 * sec / double(step_) : 0.0);
   }
   s += fmt::format("{:<22} {:>12.4f} {:>7.1f}% {:>12.5f}\n", "total", total, 100.0,
-                   timed > 0 ? 1e3 * total / double(timed) : 0.0);
+                   step_ > 0 ? 1e3 * total / double(step_) : 0.0);
   return s;
 }
 

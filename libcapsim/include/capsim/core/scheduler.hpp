@@ -131,7 +131,7 @@ public:
   /// Starts a new run from the state save_state wrote (capsim run --from): the same as
   /// load_state (the step counter goes on from the checkpoint's step), except that the scene's
   /// run.seed may differ from the one the state was written with (later random draws use the
-  /// scene's) and the phase timings start at zero.
+  /// scene's). The phase timings go on with the step counter, as on a restart.
   void start_from_state(StateReader& in);
 
 private:
@@ -142,7 +142,6 @@ private:
   RunConfig run_;
   Log log_;
   std::int64_t step_ = 0;
-  std::int64_t timed_from_ = 0; ///< step the phase timings start at (start_from_state)
   bool initialised_ = false;
   bool stopped_early_ = false;
   std::array<double, phase_count> seconds_{};
