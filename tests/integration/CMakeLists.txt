@@ -5,6 +5,7 @@ if(TARGET capsim::lbm_d3q19 AND TARGET capsim::lsm_shell AND TARGET capsim::lsm_
 endif()
 if(TARGET capsim::lsm_shell AND TARGET capsim::lsm_substrate AND TARGET capsim::adhesion_bell)
   capsim_add_test(test_outputs SOURCES test_outputs.cpp LIBS capsim::capsim nlohmann_json::nlohmann_json LABELS integration)
+  target_compile_definitions(test_outputs PRIVATE CAPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 if(TARGET capsim::lbm_d3q19 AND TARGET capsim::lsm_shell AND TARGET capsim::lsm_substrate
    AND TARGET capsim::adhesion_bell AND TARGET capsim::adhesion_morse)

@@ -478,32 +478,23 @@ def case_regime():
           f"summary.csv labels undetermined points {[p['regime'] for p in points]}")
 
 
-TINY_STUDY = """run: {steps: 400, seed: 3, threads: 1}
-output: {timeseries_interval: 10, progress: false, plots: false}
-fluid: {model: lbm_d3q19, nx: 24, ny: 24, nz: 20, tau: 1.0, top_wall_start_step: 0}
-bodies:
-  - {name: capsule, model: lsm_shell, center: [12, 12, 11.0], radius: 6.0, subdivisions: 2,
-     k: 0.05, mass: 3.0}
-  - {name: substrate, model: lsm_substrate, nx: 26, ny: 26, nz: 4, origin: [-0.5, -0.5, -0.5],
-     k: 0.01}
-coupling: {model: bounce_back}
-adhesion:
-  - {name: glue, model: bell, between: [capsule, substrate], kappa: 1.0e-4, k_on: 2.0e-2,
-     k_off: 5.0e-3}
-study: {capsule: capsule, substrate: substrate, adhesion: glue, shear_rate: 50.0,
-        regime_window: 50}
-"""
+TINY_STUDY = os.path.join(a.source, "tests", "integration", "tiny_study.yaml")
+TINY_SETS = ["--set", "run.steps=400", "--set", "run.threads=1", "--set",
+             "output.timeseries_interval=10", "--set", "output.progress=false", "--set",
+             "output.plots=false", "--set", "fluid.top_wall_start_step=0", "--set",
+             "study.shear_rate=50", "--set", "study.regime_window=50"]
 
 
 def case_from():
-    write("tiny.yaml", TINY_STUDY)
-    rc, out = run("run", "tiny.yaml", "--out", "prep", "--quiet", "--set", "study.prepare=true",
+    shutil.copy(TINY_STUDY, os.path.join(a.work, "tiny.yaml"))
+    rc, out = run("run", "tiny.yaml", *TINY_SETS, "--out", "prep", "--quiet", "--set",
+                  "study.prepare=true",
                   "--set", "study.prepare_window=100", "--set", "study.prepare_tolerance=1e6")
     check(rc == 0 and "contact converged at step 100" in out and "--from prep" in out,
           f"preparation: {rc}\n{out}")
     check(os.path.exists(os.path.join(a.work, "prep", "checkpoint.ckpt")),
           "the preparation wrote its checkpoint")
-    rc, out = run("run", "tiny.yaml", "--from", "prep", "--out", "flow", "--quiet")
+    rc, out = run("run", "tiny.yaml", *TINY_SETS, "--from", "prep", "--out", "flow", "--quiet")
     check(rc == 0 and "regime: " in out and "gamma_dot R" in out, f"--from: {rc}\n{out}")
     with open(os.path.join(a.work, "flow", "summary.json")) as f:
         j = json.load(f)
@@ -514,7 +505,8 @@ def case_from():
     check(rows[1][0] == "100" and rows[-1][0] == "400", f"rows {rows[1][0]} ... {rows[-1][0]}")
     # A run started from a checkpoint checkpoints and restarts like any other: split at step
     # 300 and restarted to 400, it writes the same rows as the run straight to 400.
-    rc, out = run("run", "tiny.yaml", "--from", "prep", "--out", "split", "--quiet", "--steps",
+    rc, out = run("run", "tiny.yaml", *TINY_SETS, "--from", "prep", "--out", "split", "--quiet",
+                  "--steps",
                   "300", "--set", "output.checkpoint_interval=100")
     check(rc == 0, f"--from to step 300: {rc}\n{out}")
     rc, out = run("run", "--restart", "split", "--steps", "400", "--quiet")
@@ -522,13 +514,14 @@ def case_from():
     with open(os.path.join(a.work, "split", "timeseries.csv")) as f:
         check(f.read() == open(os.path.join(a.work, "flow", "timeseries.csv")).read(),
               "the restarted run's timeseries equals the run straight to step 400")
-    rc, out = run("run", "tiny.yaml", "--from", "prep", "--out", "prep", "--quiet")
+    rc, out = run("run", "tiny.yaml", *TINY_SETS, "--from", "prep", "--out", "prep", "--quiet")
     check(rc == 2 and "folder of the checkpoint" in out, f"--from into its own folder: {out}")
-    rc, out = run("run", "tiny.yaml", "--from", "prep/checkpoint.ckpt", "--out", "f2", "--quiet",
+    rc, out = run("run", "tiny.yaml", *TINY_SETS, "--from", "prep/checkpoint.ckpt", "--out",
+                  "f2", "--quiet",
                   "--set", "fluid.nx=26", "--set", "bodies.substrate.nx=28")
     check(rc == 2 and "does not fit" in out and "fluid box: checkpoint 24 x 24 x 20" in out,
           f"a scene that does not fit: {rc}\n{out}")
-    rc, out = run("run", "tiny.yaml", "--from", "nowhere", "--out", "f3", "--quiet")
+    rc, out = run("run", "tiny.yaml", *TINY_SETS, "--from", "nowhere", "--out", "f3", "--quiet")
     check(rc == 2 and "no such checkpoint" in out, f"a missing checkpoint: {rc}\n{out}")
     rc, out = run("run", "--restart", "prep", "--from", "prep", "--quiet")
     check(rc == 2 and "exclude each other" in out, f"--from with --restart: {rc}\n{out}")
