@@ -21,6 +21,8 @@ std::vector<std::pair<std::string, long long>> intervals(const capsim::Scene& sc
   if (scene.study) {
     v.emplace_back("study.regime_window", scene.study->params.integer("regime_window"));
     v.emplace_back("study.profile_step", scene.study->params.integer("profile_step"));
+    if (scene.study->params.boolean("prepare"))
+      v.emplace_back("study.prepare_window", scene.study->params.integer("prepare_window"));
   }
   return v;
 }
@@ -32,7 +34,8 @@ std::vector<std::string> observable_names(const capsim::Registry& reg, const cap
   capsim::io::OutputWriter::observe_all(*sys, 0, obs);
   std::vector<std::string> names = obs.names();
   if (scene.study) // summary.json "study" values the sweep tables read (capsim/io/sweep.hpp)
-    for (const char* k : {"study.mean_velocity", "study.mean_velocity_gamma0_R"})
+    for (const char* k :
+         {"study.mean_velocity", "study.mean_velocity_gamma0_R", "study.slip_ratio"})
       names.emplace_back(k);
   return names;
 }

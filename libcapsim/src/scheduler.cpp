@@ -325,11 +325,19 @@ void Scheduler::save_state(StateWriter& out) const {
 }
 
 void Scheduler::load_state(StateReader& in) {
+  load(in, false);
+}
+
+void Scheduler::start_from_state(StateReader& in) {
+  load(in, true);
+}
+
+void Scheduler::load(StateReader& in, bool new_run) {
   in.section("scheduler");
   const auto step = in.get_value<std::int64_t>("step");
   if (step < 0) in.fail(fmt::format("negative step {}", step));
   const auto seed = in.get_value<std::uint64_t>("seed");
-  if (seed != run_.seed)
+  if (seed != run_.seed && !new_run)
     in.fail(fmt::format("written with run.seed = {}, the scene has {}", seed, run_.seed));
   const bool was_initialised = in.get_bool("initialised");
   if (sys_.fluid) {

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 namespace capsim {
 
@@ -65,7 +66,22 @@ const Schema& study_schema() {
     x.real("regime_noise", 3.0, 0, 1e6, "1",
            "... and farther than this many RMS residuals of x about its linear trend within "
            "the window (the jiggle of a bound capsule)");
-    x.time_scaling("profile_step", -1).time_scaling("regime_window", -1);
+    x.boolean("prepare", false,
+              "contact preparation: the fluid at rest (top wall velocity 0); the run ends when "
+              "the contact has converged (prepare_*), with a checkpoint that study runs start "
+              "from (capsim run SCENE --from DIR)");
+    x.integer("prepare_window", 100000, 3, 1'000'000'000'000, "dt",
+              "window over which each contact observable's trend is fitted");
+    x.real("prepare_tolerance", 0.01, 0, 1e6, "1/(1e5 dt)",
+           "converged when every contact observable changes by less than this fraction of its "
+           "value per 1e5 steps (fitted slope + 2 standard errors, at s = 1)");
+    x.text("prepare_observables", "",
+           "comma-separated timeseries columns the criterion watches ('' : <adhesion>.bonds, "
+           "<adhesion>.contact_radius if reported, <capsule>.com_z above the floor, "
+           "<substrate>.uz_min)");
+    x.time_scaling("profile_step", -1)
+        .time_scaling("regime_window", -1)
+        .time_scaling("prepare_window", -1);
     return x;
   }();
   return s;
@@ -289,6 +305,17 @@ void apply_study(Scene& scene, RawSections raw, const std::vector<std::string>& 
                                 st.real("shear_rate"), k, target, H));
     set_by_control.push_back({&b.fluid, "wall_velocity"});
   }
+  if (st.boolean("prepare")) {
+    // The paper's preparation (sec. 2.3): the capsule settles in a quiescent fluid.
+    if (auto r = b.fluid.roles->find("wall_velocity"); r != b.fluid.roles->end()) {
+      const ParamSpec* spec = b.fluid.schema->find(r->second);
+      CAPSIM_CHECK(spec, "role key not in schema: " + r->second);
+      const_cast<ModuleSpec*>(b.fluid.spec)->params.set(*spec, 0.0, b.fluid.spec->key_path);
+      b.fluid.props["wall_velocity"] = 0.0;
+      notes.push_back(fmt::format("study.prepare: the fluid at rest ({}.{} = 0)",
+                                  b.fluid.spec->key_path, r->second));
+    }
+  }
   // Keys a control set are at s = 1; the rest of the raw values already hold `applied`.
   if (applied != 1.0)
     for (auto& [l, role] : set_by_control) {
@@ -411,29 +438,8 @@ namespace {
 // than 3 rows (a line through 2 points has no residual to measure).
 double window_jiggle(const std::vector<double>& steps, const std::vector<double>& x, double a,
                      double b) {
-  const auto lo = std::size_t(std::lower_bound(steps.begin(), steps.end(), a) - steps.begin());
-  const auto hi = std::size_t(std::upper_bound(steps.begin(), steps.end(), b) - steps.begin());
-  if (hi < lo + 3) return 0.0;
-  const double n = double(hi - lo);
-  double mt = 0, mx = 0;
-  for (std::size_t i = lo; i < hi; ++i) {
-    mt += steps[i];
-    mx += x[i];
-  }
-  mt /= n;
-  mx /= n;
-  double stt = 0, stx = 0;
-  for (std::size_t i = lo; i < hi; ++i) {
-    stt += (steps[i] - mt) * (steps[i] - mt);
-    stx += (steps[i] - mt) * (x[i] - mx);
-  }
-  const double slope = stt > 0 ? stx / stt : 0.0;
-  double ss = 0;
-  for (std::size_t i = lo; i < hi; ++i) {
-    const double e = x[i] - mx - slope * (steps[i] - mt);
-    ss += e * e;
-  }
-  return std::sqrt(ss / n);
+  const LinearTrend f = fit_trend(steps, x, a, b);
+  return f.rows < 3 ? 0.0 : f.rms;
 }
 } // namespace
 
@@ -461,6 +467,7 @@ RegimeResult classify_regime(const std::vector<double>& steps, const std::vector
   const double start = std::max(double(rule.start_step), t0);
   const double w = double(rule.window);
   r.windows = int(std::floor((t1 - start) / w));
+  r.start = start;
   if (r.windows < 2) {
     r.regime = "undetermined";
     r.reason = fmt::format("the flow is on for {} steps, shorter than two windows of {}",
@@ -476,9 +483,12 @@ RegimeResult classify_regime(const std::vector<double>& steps, const std::vector
     r.moving_windows += moving[std::size_t(k)];
     if (k > 0 && moving[std::size_t(k - 1)] && !moving[std::size_t(k)]) ++r.stops;
   }
+  r.start = start;
   int first = -1;
   for (int k = 0; k < r.windows && first < 0; ++k)
     if (moving[std::size_t(k)]) first = k;
+  for (int k = r.windows - 1; k >= 0 && r.last_moving_end < 0; --k)
+    if (moving[std::size_t(k)]) r.last_moving_end = std::int64_t(start + (k + 1) * w);
   if (first >= 0) r.first_moving_step = std::int64_t(start + first * w);
   const bool ends_moving = moving.back();
   if (!ends_moving) {
@@ -496,6 +506,231 @@ RegimeResult classify_regime(const std::vector<double>& steps, const std::vector
     r.reason = fmt::format("{} stops, {} of {} windows moving, moving at the end", r.stops,
                            r.moving_windows, r.windows);
   }
+  return r;
+}
+
+LinearTrend fit_trend(const std::vector<double>& steps, const std::vector<double>& y, double a,
+                      double b) {
+  CAPSIM_CHECK(steps.size() == y.size(), "fit_trend: steps and y differ in length");
+  LinearTrend f;
+  const auto lo = std::size_t(std::lower_bound(steps.begin(), steps.end(), a) - steps.begin());
+  const auto hi = std::size_t(std::upper_bound(steps.begin(), steps.end(), b) - steps.begin());
+  f.rows = hi > lo ? hi - lo : 0;
+  if (f.rows == 0) {
+    f.se = std::numeric_limits<double>::quiet_NaN();
+    return f;
+  }
+  const double n = double(f.rows);
+  double mt = 0, my = 0;
+  for (std::size_t i = lo; i < hi; ++i) {
+    mt += steps[i];
+    my += y[i];
+  }
+  mt /= n;
+  my /= n;
+  f.mean = my;
+  double stt = 0, sty = 0;
+  for (std::size_t i = lo; i < hi; ++i) {
+    stt += (steps[i] - mt) * (steps[i] - mt);
+    sty += (steps[i] - mt) * (y[i] - my);
+  }
+  f.slope = stt > 0 ? sty / stt : 0.0;
+  double ss = 0;
+  for (std::size_t i = lo; i < hi; ++i) {
+    const double e = y[i] - my - f.slope * (steps[i] - mt);
+    ss += e * e;
+  }
+  f.rms = std::sqrt(ss / n);
+  if (f.rows < 3 || !(stt > 0)) {
+    f.se = std::numeric_limits<double>::quiet_NaN();
+    return f;
+  }
+  // slope - true slope = sum_i c_i e_i: the variance of that sum from blocks of m rows, which
+  // are nearly independent once m is longer than the noise's correlation (in rows).
+  f.se = 0;
+  for (std::size_t m = 1;; m *= 2) {
+    const std::size_t nb = f.rows / m;
+    if (nb < 3 || (m > 1 && nb < kTrendMinBlocks)) break;
+    double var = 0, block = 0;
+    std::size_t in_block = 0, blocks_done = 0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      const double e = y[i] - my - f.slope * (steps[i] - mt);
+      block += (steps[i] - mt) / stt * e;
+      // The rows left over after nb full blocks go into the last one.
+      if (++in_block == m && blocks_done + 1 < nb) {
+        var += block * block;
+        block = 0;
+        in_block = 0;
+        ++blocks_done;
+      }
+    }
+    var += block * block;
+    const double se = std::sqrt(var * double(nb) / double(nb - 2));
+    if (f.block == 0 || se > f.se) {
+      f.se = se;
+      f.block = m;
+    }
+  }
+  return f;
+}
+
+CreepEstimate estimate_creep(const std::vector<double>& steps, const std::vector<double>& x,
+                             const RegimeRule& rule, const RegimeResult& regime, double gamma_R,
+                             double compression) {
+  CreepEstimate c;
+  if (steps.empty()) {
+    c.se = c.resolution = std::numeric_limits<double>::quiet_NaN();
+    c.label = regime.regime;
+    return c;
+  }
+  const double start = std::max(double(rule.start_step), steps.front());
+  c.to_step = steps.back();
+  if (regime.regime == "stationary")
+    c.from_step = regime.last_moving_end >= 0 ? double(regime.last_moving_end) : start;
+  else if (regime.regime == "rolling" && regime.first_moving_step >= 0)
+    c.from_step = double(regime.first_moving_step);
+  else
+    c.from_step = start;
+  const LinearTrend f = fit_trend(steps, x, c.from_step, c.to_step);
+  c.rows = f.rows;
+  c.block = f.block;
+  c.velocity = f.slope;
+  c.se = f.se;
+  c.resolution = kCreepResolutionSigmas * f.se;
+  c.resolved = std::isfinite(c.resolution) && std::abs(c.velocity) > c.resolution;
+  const double run = kPaperRunSteps / compression; // the paper's run in raw steps
+  c.displacement_2e6 = c.velocity * run;
+  c.resolution_2e6 = c.resolution * run;
+  const auto in_gR = [&](double v, bool two_digits = false) {
+    if (!(gamma_R > 0)) return std::string();
+    return two_digits ? fmt::format(" = {:.2g} gamma_dot R", v / gamma_R)
+                      : fmt::format(" = {:.3g} gamma_dot R", v / gamma_R);
+  };
+  if (!std::isfinite(c.resolution)) {
+    c.label = fmt::format("{} (v = {:.3g} dx/dt{}, no resolution: {} rows)", regime.regime,
+                          c.velocity, in_gR(c.velocity), c.rows);
+  } else if (regime.regime == "stationary") {
+    c.label = c.resolved
+                  ? fmt::format("stationary (creep resolved: v = {:.3g} +- {:.2g} dx/dt{}, {:.3g} "
+                                "dx over 2e6 steps)",
+                                c.velocity, c.se, in_gR(c.velocity), c.displacement_2e6)
+                  : fmt::format("stationary (no creep resolved: |v| < {:.2g} dx/dt{}, {:.2g} dx "
+                                "over 2e6 steps)",
+                                c.resolution, in_gR(c.resolution, true), c.resolution_2e6);
+  } else {
+    c.label = fmt::format("{} (v = {:.3g} +- {:.2g} dx/dt{}, {:.3g} dx over 2e6 steps)",
+                          regime.regime, c.velocity, c.se, in_gR(c.velocity), c.displacement_2e6);
+  }
+  return c;
+}
+
+double slip_ratio(const std::vector<double>& steps, const std::vector<double>& omega_y,
+                  const std::vector<double>& r_mean, const std::vector<double>& vcom_x, double a,
+                  double b) {
+  CAPSIM_CHECK(steps.size() == omega_y.size() && steps.size() == r_mean.size() &&
+                   steps.size() == vcom_x.size(),
+               "slip_ratio: columns differ in length");
+  double wr = 0, v = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < steps.size(); ++i)
+    if (steps[i] >= a && steps[i] <= b) {
+      wr += omega_y[i] * r_mean[i];
+      v += vcom_x[i];
+      ++n;
+    }
+  if (n == 0 || v == 0) return std::numeric_limits<double>::quiet_NaN();
+  return wr / v;
+}
+
+std::vector<ContactCriterion> contact_criteria(const Scene& scene, const Registry& registry,
+                                               const std::vector<std::string>& available) {
+  CAPSIM_CHECK(scene.study.has_value(), "contact_criteria: scene has no study section");
+  const Bodies b = find_modules(scene, registry);
+  const ParamSet& st = scene.study->params;
+  const std::string cap = st.text("capsule");
+  const double floor = channel_floor(b);
+  const auto has = [&](const std::string& n) {
+    return std::find(available.begin(), available.end(), n) != available.end();
+  };
+  std::vector<ContactCriterion> c;
+  const auto add = [&](const std::string& name) {
+    c.push_back({name, name == cap + ".com_z" ? floor : 0.0});
+  };
+  const std::string list = st.text("prepare_observables");
+  if (list.empty()) {
+    const std::string adh = b.has_adhesion ? b.adhesion.spec->name : "";
+    for (const std::string& n : {adh + ".bonds", adh + ".contact_radius", cap + ".com_z",
+                                 b.has_substrate ? b.substrate.spec->name + ".uz_min" : ""})
+      if (!n.empty() && n.front() != '.' && has(n)) add(n);
+    if (c.empty())
+      throw ConfigError("study.prepare_observables", "''",
+                        "the names of timeseries columns, comma-separated", "",
+                        "none of the default contact observables is reported by this scene");
+    return c;
+  }
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto a = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+    if (a == std::string::npos) continue;
+    const std::string name = item.substr(a, e - a + 1);
+    if (!has(name)) {
+      std::string names;
+      for (const auto& n : available)
+        if (n != "step" && n != "time") names += (names.empty() ? "" : ", ") + n;
+      throw ConfigError("study.prepare_observables", "'" + name + "'", "one of: " + names, "",
+                        "not an observable of this scene");
+    }
+    add(name);
+  }
+  if (c.empty())
+    throw ConfigError("study.prepare_observables", "'" + list + "'",
+                      "the names of timeseries columns, comma-separated", "", "no names given");
+  return c;
+}
+
+ContactConvergence check_contact(const std::vector<double>& steps,
+                                 const std::vector<std::vector<double>>& series,
+                                 const std::vector<ContactCriterion>& criteria, double window,
+                                 double tolerance, double steps_per_1e5) {
+  CAPSIM_CHECK(series.size() == criteria.size(), "check_contact: one series per criterion");
+  ContactConvergence r;
+  if (steps.empty()) {
+    r.reason = "no rows yet";
+    return r;
+  }
+  r.step = steps.back();
+  const double t1 = steps.back(), t0 = t1 - window;
+  const bool long_enough = steps.front() <= t0;
+  bool all = long_enough;
+  std::string held, failed;
+  for (std::size_t i = 0; i < criteria.size(); ++i) {
+    const LinearTrend f = fit_trend(steps, series[i], t0, t1);
+    ContactCheck c;
+    c.name = criteria[i].name;
+    c.mean = f.mean - criteria[i].reference;
+    c.change = f.slope * steps_per_1e5;
+    c.se = f.se * steps_per_1e5;
+    c.bound = std::abs(c.change) + kContactSigmas * c.se;
+    c.relative = c.mean != 0 ? c.bound / std::abs(c.mean) : (c.bound == 0 ? 0.0 : INFINITY);
+    c.held = long_enough && std::isfinite(c.bound) && c.bound <= tolerance * std::abs(c.mean);
+    all = all && c.held;
+    const std::string line = fmt::format("{} {:.3g} (mean {:.6g}, change {:.3g} +- {:.2g} per "
+                                         "1e5 steps)",
+                                         c.name, c.relative, c.mean, c.change, c.se);
+    (c.held ? held : failed) += (c.held ? held : failed).empty() ? line : "; " + line;
+    r.checks.push_back(c);
+  }
+  r.converged = all;
+  if (!long_enough)
+    r.reason = fmt::format("the rows span {} steps, less than the window of {}", t1 - steps.front(),
+                           window);
+  else if (all)
+    r.reason = fmt::format("every criterion held (relative change per 1e5 steps <= {}): {}",
+                           tolerance, held);
+  else
+    r.reason = fmt::format("not converged (relative change per 1e5 steps above {}): {}{}",
+                           tolerance, failed, held.empty() ? "" : "; held: " + held);
   return r;
 }
 

@@ -23,6 +23,11 @@ bench      `capsim bench lbm` honours --threads and OMP_NUM_THREADS.
 slurm      the Slurm script: `cd ... || exit 1`, placeholders, no array throttle by default.
 small      summary.json "final_units"; scene.yaml numbers as written; plot titles.
 regime     a sweep whose runs are all undetermined labels its points undetermined.
+from       a contact preparation (study.prepare) stops when converged and writes its
+           checkpoint; `run SCENE --from DIR` starts a new run from it in another folder and
+           prints the regime label; --from into the checkpoint's own folder, a scene that does
+           not fit, a missing checkpoint and --from with --restart are refused (exit 2); a
+           run started so, split and restarted, writes the rows of the run straight through.
 readme     the README's install, snapshot and demo statements hold.
 """
 import argparse
@@ -473,7 +478,56 @@ def case_regime():
           f"summary.csv labels undetermined points {[p['regime'] for p in points]}")
 
 
-cases = {"regime": case_regime, "readme": case_readme, "help": case_help, "helpers": case_helpers, "units": case_units,
+TINY_STUDY = os.path.join(a.source, "tests", "integration", "tiny_study.yaml")
+TINY_SETS = ["--set", "run.steps=400", "--set", "run.threads=1", "--set",
+             "output.timeseries_interval=10", "--set", "output.progress=false", "--set",
+             "output.plots=false", "--set", "fluid.top_wall_start_step=0", "--set",
+             "study.shear_rate=50", "--set", "study.regime_window=50"]
+
+
+def case_from():
+    shutil.copy(TINY_STUDY, os.path.join(a.work, "tiny.yaml"))
+    rc, out = run("run", "tiny.yaml", *TINY_SETS, "--out", "prep", "--quiet", "--set",
+                  "study.prepare=true",
+                  "--set", "study.prepare_window=100", "--set", "study.prepare_tolerance=1e6")
+    check(rc == 0 and "contact converged at step 100" in out and "--from prep" in out,
+          f"preparation: {rc}\n{out}")
+    check(os.path.exists(os.path.join(a.work, "prep", "checkpoint.ckpt")),
+          "the preparation wrote its checkpoint")
+    rc, out = run("run", "tiny.yaml", *TINY_SETS, "--from", "prep", "--out", "flow", "--quiet")
+    check(rc == 0 and "regime: " in out and "gamma_dot R" in out, f"--from: {rc}\n{out}")
+    with open(os.path.join(a.work, "flow", "summary.json")) as f:
+        j = json.load(f)
+    check(j["started_from"]["step"] == 100 and j["steps"] == 400 and j["first_step"] == 100,
+          f"summary of the run started from the checkpoint: {j.get('started_from')}")
+    with open(os.path.join(a.work, "flow", "timeseries.csv")) as f:
+        rows = list(csv.reader(f))
+    check(rows[1][0] == "100" and rows[-1][0] == "400", f"rows {rows[1][0]} ... {rows[-1][0]}")
+    # A run started from a checkpoint checkpoints and restarts like any other: split at step
+    # 300 and restarted to 400, it writes the same rows as the run straight to 400.
+    rc, out = run("run", "tiny.yaml", *TINY_SETS, "--from", "prep", "--out", "split", "--quiet",
+                  "--steps",
+                  "300", "--set", "output.checkpoint_interval=100")
+    check(rc == 0, f"--from to step 300: {rc}\n{out}")
+    rc, out = run("run", "--restart", "split", "--steps", "400", "--quiet")
+    check(rc == 0, f"--restart of a run started --from: {rc}\n{out}")
+    with open(os.path.join(a.work, "split", "timeseries.csv")) as f:
+        check(f.read() == open(os.path.join(a.work, "flow", "timeseries.csv")).read(),
+              "the restarted run's timeseries equals the run straight to step 400")
+    rc, out = run("run", "tiny.yaml", *TINY_SETS, "--from", "prep", "--out", "prep", "--quiet")
+    check(rc == 2 and "folder of the checkpoint" in out, f"--from into its own folder: {out}")
+    rc, out = run("run", "tiny.yaml", *TINY_SETS, "--from", "prep/checkpoint.ckpt", "--out",
+                  "f2", "--quiet",
+                  "--set", "fluid.nx=26", "--set", "bodies.substrate.nx=28")
+    check(rc == 2 and "does not fit" in out and "fluid box: checkpoint 24 x 24 x 20" in out,
+          f"a scene that does not fit: {rc}\n{out}")
+    rc, out = run("run", "tiny.yaml", *TINY_SETS, "--from", "nowhere", "--out", "f3", "--quiet")
+    check(rc == 2 and "no such checkpoint" in out, f"a missing checkpoint: {rc}\n{out}")
+    rc, out = run("run", "--restart", "prep", "--from", "prep", "--quiet")
+    check(rc == 2 and "exclude each other" in out, f"--from with --restart: {rc}\n{out}")
+
+
+cases = {"regime": case_regime, "from": case_from, "readme": case_readme, "help": case_help, "helpers": case_helpers, "units": case_units,
          "warnings": case_warnings, "overwrite": case_overwrite,
          "check_sweep": case_check_sweep, "vtp": case_vtp, "bench": case_bench,
          "slurm": case_slurm, "small": case_small}
