@@ -77,7 +77,7 @@ const Schema& study_schema() {
            "value per 1e5 steps (fitted slope + 2 standard errors, at s = 1)");
     x.text("prepare_observables", "",
            "comma-separated timeseries columns the criterion watches ('' : <adhesion>.bonds, "
-           "<adhesion>.contact_radius if reported, <capsule>.com_z above the floor, "
+           "<adhesion>.contact_radius_rms if reported, <capsule>.com_z above the floor, "
            "<substrate>.uz_min)");
     x.time_scaling("profile_step", -1)
         .time_scaling("regime_window", -1)
@@ -659,7 +659,7 @@ std::vector<ContactCriterion> contact_criteria(const Scene& scene, const Registr
   const std::string list = st.text("prepare_observables");
   if (list.empty()) {
     const std::string adh = b.has_adhesion ? b.adhesion.spec->name : "";
-    for (const std::string& n : {adh + ".bonds", adh + ".contact_radius", cap + ".com_z",
+    for (const std::string& n : {adh + ".bonds", adh + ".contact_radius_rms", cap + ".com_z",
                                  b.has_substrate ? b.substrate.spec->name + ".uz_min" : ""})
       if (!n.empty() && n.front() != '.' && has(n)) add(n);
     if (c.empty())

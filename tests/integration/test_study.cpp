@@ -454,8 +454,8 @@ TEST_CASE("contact criteria: the defaults read the observables by name, unknown 
   CHECK(c[2].name == "substrate.uz_min");
   // The contact radius joins them where the adhesion reports it.
   auto with_radius = have;
-  with_radius.push_back("bonds.contact_radius");
-  CHECK(contact_criteria(s, reg, with_radius)[1].name == "bonds.contact_radius");
+  with_radius.push_back("bonds.contact_radius_rms");
+  CHECK(contact_criteria(s, reg, with_radius)[1].name == "bonds.contact_radius_rms");
   const Scene t = load_scene_file(
       kPaper, reg, {"study.prepare=true", "study.prepare_observables=capsule.com_x, bonds.bonds"});
   c = contact_criteria(t, reg, have);
