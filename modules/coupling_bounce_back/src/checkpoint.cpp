@@ -50,6 +50,7 @@ void BounceBack::save_state(StateWriter& out) const {
     out.put_bool("imp_pending", body.impulse_pending);
     out.put("force", std::span<const double>(body.force));
     out.put_value<std::uint64_t>("links", body.links);
+    out.put_value<std::int64_t>("outer_cells", body.outer_cells);
     const double st[7] = {body.stability.alpha_max, double(body.stability.node),
                           body.stability.mass,      body.stability.ratio,
                           body.stability.limit,     body.stability.min_mass,
@@ -107,6 +108,7 @@ void BounceBack::load_state(StateReader& in) {
     body.impulse_pending = in.get_bool("imp_pending");
     in.get("force", std::span<double>(body.force));
     body.links = std::size_t(in.get_value<std::uint64_t>("links"));
+    body.outer_cells = in.get_value<std::int64_t>("outer_cells");
     double st[7];
     in.get("stability", std::span<double>(st));
     CouplingStability& cs = body.stability;

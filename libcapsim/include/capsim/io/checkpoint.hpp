@@ -25,7 +25,7 @@ namespace capsim::io {
 // 2: the bounce_back coupling saves its breathing check (GrowthWatch) per compartment;
 // 3: and the enclosed fluid's part of its mass ledger (mass_regions);
 // 4: the outputs section records the CRC-32 of each appended file beside its length.
-inline constexpr std::uint32_t checkpoint_format_version = 4;
+inline constexpr std::uint32_t checkpoint_format_version = 5;
 inline constexpr char checkpoint_magic[8] = {'C', 'A', 'P', 'S', 'I', 'M', 'C', 'K'};
 
 /// CRC-32 (zlib's crc32) of a byte string.
