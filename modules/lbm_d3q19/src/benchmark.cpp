@@ -10,7 +10,11 @@
 //   (c) a pure copy over the same two-lattice layout: 19 streams read at the pull offsets and
 //       19 streams written, per interior cell, with the same (z, y) row split and threads,
 //       in two versions: plain (a vectorised loop, hardware prefetch only) and with the
-//       kernel's software prefetching (same chunking and distances).
+//       kernel's software prefetching (same chunking and distances);
+//   (d) the in-place copy bound (capsim/core/bandwidth.hpp): one array of 19 planes, every
+//       cell's 19 doubles read and written back in place (304 B/cell), the least traffic a
+//       single-lattice update can have; the fluid's rate over it is the target figure of an
+//       in-place (AA-pattern) kernel.
 // (c) moves the same population volume as (a) with no arithmetic; the reference copy rate is
 // the faster of its two versions, so (a)/(c) says how close the kernel is to the
 // memory-bandwidth bound. Each rate is the median of several repetitions; each ratio is the
@@ -19,6 +23,7 @@
 // Thread counts: --threads N measures N threads only; without it, 1 and 2 threads, at most
 // OMP_NUM_THREADS when that is set (the kernels' num_threads clause would override it).
 //   capsim bench lbm [--json] [--quick] [--steps N] [--reps N] [--threads N] [--size NXxNYxNZ]
+#include <capsim/core/bandwidth.hpp>
 #include <capsim/fluid/lbm_d3q19.hpp>
 
 #include "d3q19_kernel.hpp"
@@ -128,7 +133,8 @@ void copy_step_prefetch(const double* src, double* dst, std::size_t block, int n
 struct Case {
   int nx, ny, nz, threads;
   double mlups = 0, fields_mlups = 0, copy_plain = 0, copy_prefetch = 0;
-  double ratio = 0, fields_ratio = 0; // medians of per-repetition ratios
+  double ratio = 0, fields_ratio = 0;    // medians of per-repetition ratios
+  double inplace = 0, inplace_ratio = 0; // the in-place copy bound and fluid / bound
   double copy() const { return std::max(copy_plain, copy_prefetch); }
 };
 
@@ -222,7 +228,11 @@ void measure(Case& c, LbmD3Q19& fluid, LbmD3Q19& fluid_read, std::vector<double>
   StepInfo info;
   info.threads = c.threads;
   double checksum = 0; // keeps the field reads observable
-  std::vector<double> t_fluid, t_read, t_copy, t_copy_pf;
+  std::vector<double> t_fluid, t_read, t_copy, t_copy_pf, t_inplace;
+  // The in-place bound (capsim/core/bandwidth.hpp): one array, 19 doubles read and written
+  // back per cell, the traffic of a single-lattice update.
+  InPlaceCopy inplace(std::size_t(nx) * std::size_t(ny) * std::size_t(nz), k::Q, c.threads);
+  inplace.sweep();
   for (int w = 0; w < 2; ++w) { // warm-up: page faults, thread pool
     fluid.apply_boundaries(info, nullptr);
     fluid.collide_stream(info);
@@ -262,6 +272,7 @@ void measure(Case& c, LbmD3Q19& fluid, LbmD3Q19& fluid_read, std::vector<double>
       std::swap(src, dst);
     }
     auto t4 = Clock::now();
+    t_inplace.push_back(inplace.time(steps));
     t_fluid.push_back(seconds(t0, t1));
     t_read.push_back(seconds(t1, t2));
     t_copy.push_back(seconds(t2, t3));
@@ -283,6 +294,11 @@ void measure(Case& c, LbmD3Q19& fluid, LbmD3Q19& fluid_read, std::vector<double>
   }
   c.ratio = median(q_fluid);
   c.fields_ratio = median(q_read);
+  c.inplace = cells * steps / median(t_inplace) / 1e6;
+  std::vector<double> q_inplace;
+  for (int r = 0; r < reps; ++r)
+    q_inplace.push_back(t_inplace[std::size_t(r)] / t_fluid[std::size_t(r)]);
+  c.inplace_ratio = median(q_inplace);
 }
 
 void print_json(const std::vector<Case>& cases, int reps, std::ostream& out) {
@@ -295,9 +311,10 @@ void print_json(const std::vector<Case>& cases, int reps, std::ostream& out) {
                        "\"threads\": {}, \"mlups\": {:.3f}, \"copy_mlups\": {:.3f}, "
                        "\"ratio\": {:.3f}, \"fields_each_step_mlups\": {:.3f}, "
                        "\"fields_each_step_ratio\": {:.3f}, \"copy_plain_mlups\": {:.3f}, "
-                       "\"copy_prefetch_mlups\": {:.3f}}}",
+                       "\"copy_prefetch_mlups\": {:.3f}, \"inplace_copy_mlups\": {:.3f}, "
+                       "\"inplace_ratio\": {:.3f}}}",
                        c.nx, c.ny, c.nz, c.threads, c.mlups, c.copy(), c.ratio, c.fields_mlups,
-                       c.fields_ratio, c.copy_plain, c.copy_prefetch);
+                       c.fields_ratio, c.copy_plain, c.copy_prefetch, c.inplace, c.inplace_ratio);
   }
   out << "]}\n";
 }
@@ -309,15 +326,19 @@ void print_table(const std::vector<Case>& cases, int reps, std::ostream& out) {
   out << "# MLUPS: fields not read; +fields: fields() after every step; copy_MLUPS: the faster\n"
          "# of copy_plain (hardware prefetch) and copy_pf (the kernel's software prefetch);\n"
          "# ratio: median over repetitions of copy time / fluid time, each pair run back to "
-         "back\n";
-  out << fmt::format("{:>12} {:>9} {:>7} {:>9} {:>11} {:>6} {:>9} {:>6} {:>10} {:>9}\n", "size",
-                     "precision", "threads", "MLUPS", "copy_MLUPS", "ratio", "+fields", "ratio",
-                     "copy_plain", "copy_pf");
+         "back;\n"
+         "# inplace: the in-place copy bound (one array, 19 doubles read and written back per "
+         "cell,\n# 304 B/cell: a single-lattice update's traffic) and the fluid's fraction of it\n";
+  out << fmt::format("{:>12} {:>9} {:>7} {:>9} {:>11} {:>6} {:>9} {:>6} {:>10} {:>9} {:>8} "
+                     "{:>6}\n",
+                     "size", "precision", "threads", "MLUPS", "copy_MLUPS", "ratio", "+fields",
+                     "ratio", "copy_plain", "copy_pf", "inplace", "ratio");
   for (const Case& c : cases)
     out << fmt::format(
-        "{:>12} {:>9} {:>7} {:>9.2f} {:>11.2f} {:>6.3f} {:>9.2f} {:>6.3f} {:>10.2f} {:>9.2f}\n",
+        "{:>12} {:>9} {:>7} {:>9.2f} {:>11.2f} {:>6.3f} {:>9.2f} {:>6.3f} {:>10.2f} {:>9.2f} "
+        "{:>8.2f} {:>6.3f}\n",
         fmt::format("{}x{}x{}", c.nx, c.ny, c.nz), "double", c.threads, c.mlups, c.copy(), c.ratio,
-        c.fields_mlups, c.fields_ratio, c.copy_plain, c.copy_prefetch);
+        c.fields_mlups, c.fields_ratio, c.copy_plain, c.copy_prefetch, c.inplace, c.inplace_ratio);
 }
 } // namespace
 
