@@ -33,11 +33,13 @@ TEST_CASE("Paper shear cell 70x40x46: steady Couette profile and wall shear stre
         err = std::max(
             err, std::abs(u[std::size_t(f.extent().index(x, y, z))] - V * (z + 0.5) / 46) / V);
   const double mu = (tau - 0.5) / 3.0;
-  const double fx = -f.top_wall_momentum()[0] / (70.0 * 40.0);
+  // The momentum the fluid gives the top wall per step is the force on it: the slower fluid
+  // drags the wall backwards, -mu V/H per unit area.
+  const double fx = f.top_wall_momentum()[0] / (70.0 * 40.0);
   std::printf("# paper box Couette: %lld steps, %.1f s (%.1f MLUPS, 2 threads), profile error "
-              "%.3e, wall stress %.6e vs mu V/H = %.6e\n",
+              "%.3e, force on the top wall per area %.6e vs -mu V/H = %.6e\n",
               static_cast<long long>(steps), wall, 70.0 * 40 * 46 * steps / wall / 1e6, err, fx,
-              mu * V / 46);
+              -mu * V / 46);
   CHECK(err < 1e-10);
   CHECK(std::abs(fx + mu * V / 46) < 1e-10 * mu * V / 46);
 }
