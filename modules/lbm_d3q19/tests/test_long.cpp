@@ -37,11 +37,14 @@ TEST_CASE("Paper shear cell 70x40x46: steady Couette profile and wall shear stre
   // drags the wall backwards, -mu V/H per unit area.
   const double fx = f.top_wall_momentum()[0] / (70.0 * 40.0);
   std::printf("# paper box Couette: %lld steps, %.1f s (%.1f MLUPS, 2 threads), profile error "
-              "%.3e, force on the top wall per area %.6e vs -mu V/H = %.6e\n",
+              "%.3e, force on the top wall per area %.10e vs -mu V/H = %.10e\n",
               static_cast<long long>(steps), wall, 70.0 * 40 * 46 * steps / wall / 1e6, err, fx,
               -mu * V / 46);
   CHECK(err < 1e-10);
-  CHECK(std::abs(fx + mu * V / 46) < 1e-10 * mu * V / 46);
+  // Round-off in the populations (about 1e-14 absolute after 5e4 steps, against a wall stress
+  // of 3.6e-7 per cell) leaves a few 1e-9 of the stress, of either sign (measured +2.8e-9 at
+  // V = 1e-4, -4.1e-9 at V = 2e-4).
+  CHECK(std::abs(fx + mu * V / 46) < 1e-8 * mu * V / 46);
 }
 
 TEST_CASE("Finer resolutions: Couette, Poiseuille, shear wave, start-up", "[lbm][long]") {
