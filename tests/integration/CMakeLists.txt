@@ -25,6 +25,7 @@ endif()
 if(TARGET capsim::lbm_d3q19)
   capsim_add_test(test_vtk_payload SOURCES test_vtk_payload.cpp LIBS capsim::capsim
     LABELS integration)
+  target_include_directories(test_vtk_payload PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 endif()
 # `capsim bench scene`: a fluid-only scene's phases and its ratio to the in-place copy bound,
 # as JSON.

@@ -2,6 +2,8 @@
 // hold a different density and velocity (every component different), and a body whose nodes
 // each have different positions, velocities and forces, with periodic images. Each value read
 // from the file must be the value of its own cell, node and component.
+#include "point_body.hpp"
+
 #include <capsim/capsim.hpp>
 #include <capsim/fluid/lbm_d3q19.hpp>
 #include <capsim/io/vtk.hpp>
@@ -42,23 +44,6 @@ std::vector<T> payload(const std::string& xml, const std::string& name_attr) {
   return v;
 }
 
-/// A body of free nodes with given state and no internal force.
-class Nodes final : public ElasticBody {
-public:
-  explicit Nodes(int n) : ElasticBody("nodes") { nodes_.resize(std::size_t(n)); }
-  NodeSet& state() { return nodes_; }
-  std::string_view model() const override { return "nodes"; }
-  std::span<const Surface> surfaces() const override { return {}; }
-  std::span<const std::int32_t> adhesive_nodes() const override { return {}; }
-  double node_mass() const override { return 1.0; }
-  void check_stability(double) const override {}
-  void advance(const StepInfo&) override {}
-  double elastic_energy() const override { return 0.0; }
-  void report(GroupReport&, const Units&) const override {}
-  void observe(Observables&) const override {}
-  std::size_t memory_bytes() const override { return nodes_.memory_bytes(); }
-};
-
 } // namespace
 
 TEST_CASE(".vti: density and each velocity component of each cell are the fluid's", "[io][vtk]") {
@@ -98,8 +83,8 @@ TEST_CASE(".vtp: points, velocities and forces of each node and of its periodic 
           "[io][vtk]") {
   // Three nodes straddling the corner of a 10 x 8 periodic box: the body plus an image along
   // x, one along y and one across the corner.
-  Nodes b(3);
-  NodeSet& n = b.state();
+  adhesion::PointBody b("nodes", 3); // free nodes with given state, no internal force
+  NodeSet& n = b.nodes();
   const double x[] = {9.2, 9.6, 10.1}, y[] = {7.3, 7.7, 8.2}, z[] = {1.5, 2.5, 3.5};
   for (std::size_t i = 0; i < 3; ++i) {
     n.x[i] = x[i], n.y[i] = y[i], n.z[i] = z[i];
