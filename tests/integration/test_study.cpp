@@ -100,6 +100,14 @@ TEST_CASE("time compression scales rates by s and step counts by 1/s, groups unc
     CHECK(b.adhesion[0].params.real(k) == Approx(s * a.adhesion[0].params.real(k)).epsilon(1e-14));
   for (const char* k : {"kappa_over_kT", "r0_kappa_over_kT", "u_s_over_kappa", "l_eq"})
     CHECK(b.adhesion[0].params.real(k) == a.adhesion[0].params.real(k));
+  // The bell intervals are durations: 1/s of the steps, never below 1.
+  const Scene c =
+      load_scene_file(kPaper, reg,
+                      {"study.time_compression=10", "adhesion.bonds.decision_interval=250",
+                       "adhesion.bonds.neighbour_interval=3"});
+  CHECK(c.adhesion[0].params.integer("decision_interval") == 25);
+  CHECK(c.adhesion[0].params.integer("neighbour_interval") == 1);
+  CHECK(b.adhesion[0].params.integer("decision_interval") == 1);
   for (const char* n : {"capsule", "substrate"})
     CHECK(spec_of(b, n).params.real("k") ==
           Approx(s * spec_of(a, n).params.real("k")).epsilon(1e-14));
@@ -475,13 +483,17 @@ TEST_CASE("the shipped sweep files of the paper's study load, and every point's 
   register_builtin_modules(reg);
   const std::string dir = std::string(CAPSIM_SOURCE_DIR) + "/examples/paper/";
   const std::map<std::string, std::size_t> runs = {
-      {"demo_sweep.yaml", 3},          {"demo_fig3.yaml", 3},  {"demo_fig5.yaml", 4},
-      {"demo_fig5_replicas.yaml", 24}, {"demo_fig6.yaml", 16}, {"demo_fig7.yaml", 5},
-      {"demo_fig9.yaml", 12}};
+      {"demo_sweep.yaml", 3},       {"demo_fig3.yaml", 3},
+      {"demo_fig5.yaml", 4},        {"demo_fig5_replicas.yaml", 24},
+      {"demo_fig6.yaml", 16},       {"demo_fig7.yaml", 5},
+      {"demo_fig9.yaml", 12},       {"mechanism_fig3.yaml", 63},
+      {"mechanism_fig7.yaml", 105}, {"mechanism_onset.yaml", 35},
+      {"force_velocity.yaml", 12},  {"force_velocity_no_fluid.yaml", 12}};
   for (const auto& [file, n] : runs) {
     INFO(file);
     const io::Sweep sw = io::load_sweep_file(dir + file, reg);
     CHECK(sw.runs.size() == n);
-    CHECK(sw.scene == dir + "demo.yaml");
+    CHECK(sw.scene ==
+          dir + (file == "force_velocity_no_fluid.yaml" ? "probe_no_fluid.yaml" : "demo.yaml"));
   }
 }

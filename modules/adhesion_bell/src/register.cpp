@@ -19,6 +19,8 @@ void register_adhesion_bell(Registry& registry) {
   info.schema = BellParams::schema();
   // kappa/kT and r0 kappa/kT are ratios: kappa and kT scale together under time compression.
   info.schema.time_scaling("kappa", 1).time_scaling("k_on", 1).time_scaling("k_off", 1);
+  // The two intervals are durations (paper steps): s times fewer steps, at least 1.
+  info.schema.time_scaling("neighbour_interval", -1).time_scaling("decision_interval", -1);
   info.properties = [](const ParamSet& p) {
     return Properties{{"bond_stiffness", p.real("kappa")},
                       {"k_on", p.real("k_on")},

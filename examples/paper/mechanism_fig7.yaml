@@ -1,0 +1,124 @@
+# The mechanism map, the paper's Fig. 7 points: E 0.073, shear 0.16 gamma_dot_0, k_off 1.5 / 2.7 / 4.0 /
+# 5.5 / 7.6 gamma_dot_0.
+# Each point for each model choice the paper leaves open (docs/modules/adhesion_bell.md) and for
+# binding to every substrate node: the paper as written; tether (bonds born unstressed); one
+# bond per node; both; Bell decisions every 4000 paper steps; the candidate-pair list renewed
+# every 4000 paper steps (frozen in between); every substrate node adhesive.
+# Three seeds per point, the demo box at s = 400 (rates x 400, 5000 steps for the paper's 2e6),
+# the substrate damped (0.1) as in the Fig. 6 and 9 maps. Results: docs/reproduction.md, part 3.
+#   capsim sweep examples/paper/mechanism_fig7.yaml
+# Written by python3 docs/reproduction/make_mechanism_sweeps.py
+scene: demo.yaml
+out: out/mechanism_fig7
+workers: 2
+replicas: 3
+set: ["study.time_compression=400", "bodies.substrate.damping=0.1", "output.plots=false"]
+list:
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 1.5, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: all}   # every substrate node binds
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 2.7, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: all}   # every substrate node binds
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 4, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: all}   # every substrate node binds
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 5.5, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: all}   # every substrate node binds
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 7.6, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: all}   # every substrate node binds
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 1.5, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # paper
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 2.7, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # paper
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 4, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # paper
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 5.5, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # paper
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 7.6, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # paper
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 1.5, adhesion.bonds.bond_reference: tether,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 2.7, adhesion.bonds.bond_reference: tether,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 4, adhesion.bonds.bond_reference: tether,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 5.5, adhesion.bonds.bond_reference: tether,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 7.6, adhesion.bonds.bond_reference: tether,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 1.5, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # one bond per node
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 2.7, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # one bond per node
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 4, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # one bond per node
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 5.5, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # one bond per node
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 7.6, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # one bond per node
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 1.5, adhesion.bonds.bond_reference: tether,
+     adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether, one bond per node
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 2.7, adhesion.bonds.bond_reference: tether,
+     adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether, one bond per node
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 4, adhesion.bonds.bond_reference: tether,
+     adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether, one bond per node
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 5.5, adhesion.bonds.bond_reference: tether,
+     adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether, one bond per node
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 7.6, adhesion.bonds.bond_reference: tether,
+     adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether, one bond per node
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 1.5, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 4000,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # decisions every 4000 steps
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 2.7, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 4000,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # decisions every 4000 steps
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 4, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 4000,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # decisions every 4000 steps
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 5.5, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 4000,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # decisions every 4000 steps
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 7.6, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 4000,
+     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # decisions every 4000 steps
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 1.5, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 4000, bodies.substrate.adhesive: top}   # pair list every 4000 steps
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 2.7, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 4000, bodies.substrate.adhesive: top}   # pair list every 4000 steps
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 4, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 4000, bodies.substrate.adhesive: top}   # pair list every 4000 steps
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 5.5, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 4000, bodies.substrate.adhesive: top}   # pair list every 4000 steps
+  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 7.6, adhesion.bonds.bond_reference: paper,
+     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
+     adhesion.bonds.neighbour_interval: 4000, bodies.substrate.adhesive: top}   # pair list every 4000 steps
+observables: [study.mean_velocity_gamma0_R, study.slip_ratio, bonds.bonds, bonds.bonded_capsule_nodes,
+              bonds.mean_stretch_rear, bonds.mean_stretch_front, bonds.tension_moment_y,
+              bonds.contact_radius_rms, capsule.com_z, substrate.uz_min]
