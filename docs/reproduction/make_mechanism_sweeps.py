@@ -21,9 +21,9 @@ SWEEPS = {
     "fig3": ("the paper's Fig. 3 points: E 0.061, k_off 7.6 gamma_dot_0, shear 0.1 / 0.19 / 0.6\n"
              "# gamma_dot_0 (the paper: stationary, saltation, rolling)", 3,
              [(0.1, 0.061, 7.6), (0.19, 0.061, 7.6), (0.6, 0.061, 7.6)]),
-    "fig7": ("the paper's Fig. 7 points: E 0.073, shear 0.16 gamma_dot_0, k_off 1.5 / 2.7 / 4.0 /\n"
-             "# 5.5 / 7.6 gamma_dot_0", 3,
-             [(0.16, 0.073, k) for k in (1.5, 2.7, 4.0, 5.5, 7.6)]),
+    "fig7": ("the paper's Fig. 7 points: E 0.073, shear 0.16 gamma_dot_0, k_off 1.5 / 4.0 / 7.6\n"
+             "# gamma_dot_0 (the ends and the middle of the figure)", 3,
+             [(0.16, 0.073, k) for k in (1.5, 4.0, 7.6)]),
     "onset": ("the onset scan: the Fig. 3 curve-1 point (shear 0.1 gamma_dot_0, E 0.061) at\n"
               "# k_off 1.5 / 0.5 / 0.1 / 0.02 / 0.005 gamma_dot_0 (k_off/gamma_dot 15 ... 0.05)", 1,
              [(0.1, 0.061, k) for k in (1.5, 0.5, 0.1, 0.02, 0.005)]),

@@ -1,5 +1,5 @@
-# The mechanism map, the paper's Fig. 7 points: E 0.073, shear 0.16 gamma_dot_0, k_off 1.5 / 2.7 / 4.0 /
-# 5.5 / 7.6 gamma_dot_0.
+# The mechanism map, the paper's Fig. 7 points: E 0.073, shear 0.16 gamma_dot_0, k_off 1.5 / 4.0 / 7.6
+# gamma_dot_0 (the ends and the middle of the figure).
 # Each point for each model choice the paper leaves open (docs/modules/adhesion_bell.md) and for
 # binding to every substrate node: the paper as written; tether (bonds born unstressed); one
 # bond per node; both; Bell decisions every 4000 paper steps; the candidate-pair list renewed
@@ -17,13 +17,7 @@ list:
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 1.5, adhesion.bonds.bond_reference: paper,
      adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
      adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: all}   # every substrate node binds
-  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 2.7, adhesion.bonds.bond_reference: paper,
-     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
-     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: all}   # every substrate node binds
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 4, adhesion.bonds.bond_reference: paper,
-     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
-     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: all}   # every substrate node binds
-  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 5.5, adhesion.bonds.bond_reference: paper,
      adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
      adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: all}   # every substrate node binds
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 7.6, adhesion.bonds.bond_reference: paper,
@@ -32,13 +26,7 @@ list:
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 1.5, adhesion.bonds.bond_reference: paper,
      adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
      adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # paper
-  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 2.7, adhesion.bonds.bond_reference: paper,
-     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
-     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # paper
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 4, adhesion.bonds.bond_reference: paper,
-     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
-     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # paper
-  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 5.5, adhesion.bonds.bond_reference: paper,
      adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
      adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # paper
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 7.6, adhesion.bonds.bond_reference: paper,
@@ -47,13 +35,7 @@ list:
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 1.5, adhesion.bonds.bond_reference: tether,
      adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
      adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether
-  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 2.7, adhesion.bonds.bond_reference: tether,
-     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
-     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 4, adhesion.bonds.bond_reference: tether,
-     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
-     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether
-  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 5.5, adhesion.bonds.bond_reference: tether,
      adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
      adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 7.6, adhesion.bonds.bond_reference: tether,
@@ -62,13 +44,7 @@ list:
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 1.5, adhesion.bonds.bond_reference: paper,
      adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
      adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # one bond per node
-  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 2.7, adhesion.bonds.bond_reference: paper,
-     adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
-     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # one bond per node
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 4, adhesion.bonds.bond_reference: paper,
-     adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
-     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # one bond per node
-  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 5.5, adhesion.bonds.bond_reference: paper,
      adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
      adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # one bond per node
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 7.6, adhesion.bonds.bond_reference: paper,
@@ -77,13 +53,7 @@ list:
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 1.5, adhesion.bonds.bond_reference: tether,
      adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
      adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether, one bond per node
-  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 2.7, adhesion.bonds.bond_reference: tether,
-     adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
-     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether, one bond per node
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 4, adhesion.bonds.bond_reference: tether,
-     adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
-     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether, one bond per node
-  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 5.5, adhesion.bonds.bond_reference: tether,
      adhesion.bonds.max_bonds_per_node: 1, adhesion.bonds.decision_interval: 1,
      adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # tether, one bond per node
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 7.6, adhesion.bonds.bond_reference: tether,
@@ -92,13 +62,7 @@ list:
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 1.5, adhesion.bonds.bond_reference: paper,
      adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 4000,
      adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # decisions every 4000 steps
-  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 2.7, adhesion.bonds.bond_reference: paper,
-     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 4000,
-     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # decisions every 4000 steps
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 4, adhesion.bonds.bond_reference: paper,
-     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 4000,
-     adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # decisions every 4000 steps
-  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 5.5, adhesion.bonds.bond_reference: paper,
      adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 4000,
      adhesion.bonds.neighbour_interval: 1, bodies.substrate.adhesive: top}   # decisions every 4000 steps
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 7.6, adhesion.bonds.bond_reference: paper,
@@ -107,13 +71,7 @@ list:
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 1.5, adhesion.bonds.bond_reference: paper,
      adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
      adhesion.bonds.neighbour_interval: 4000, bodies.substrate.adhesive: top}   # pair list every 4000 steps
-  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 2.7, adhesion.bonds.bond_reference: paper,
-     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
-     adhesion.bonds.neighbour_interval: 4000, bodies.substrate.adhesive: top}   # pair list every 4000 steps
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 4, adhesion.bonds.bond_reference: paper,
-     adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
-     adhesion.bonds.neighbour_interval: 4000, bodies.substrate.adhesive: top}   # pair list every 4000 steps
-  - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 5.5, adhesion.bonds.bond_reference: paper,
      adhesion.bonds.max_bonds_per_node: 0, adhesion.bonds.decision_interval: 1,
      adhesion.bonds.neighbour_interval: 4000, bodies.substrate.adhesive: top}   # pair list every 4000 steps
   - {study.shear_rate: 0.16, study.E: 0.073, study.k_off: 7.6, adhesion.bonds.bond_reference: paper,
