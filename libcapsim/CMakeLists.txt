@@ -18,6 +18,7 @@ set(CAPSIM_CORE_SOURCES
   src/output.cpp
   src/sweep.cpp
   src/bandwidth.cpp
+  src/bench_report.cpp
   src/solid/applied_load.cpp
   src/solid/icosphere.cpp
 )

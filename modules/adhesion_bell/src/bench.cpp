@@ -1,5 +1,6 @@
-// `capsim bench adhesion`: the cost of one Bell adhesion step against a D3Q19-sized memory
-// reference, and (--sweep) the equilibrium bond count as a function of kappa_over_kT.
+// `capsim bench adhesion`: the cost of one Bell adhesion step against the real fluid step and
+// the in-place copy bound of the paper's lattice, and (--sweep) the equilibrium bond count as a
+// function of kappa_over_kT.
 //
 // Geometry (flat, built from PointBody fixtures, no shell/substrate module needed):
 //   substrate: the paper's substrate top layer, 72 x 42 nodes, spacing 1 dx, at z = 0;
@@ -8,16 +9,17 @@
 //              r_cut = 4 dx, so the default patch carries ~15,000 bonds once all are formed.
 //   The bonds are formed at the start (form_all_bonds) and then reshuffled every step with
 //   the paper's rates, so the count stays near 15,000 during the timing.
-// References, same process, same thread count: the real fluid step (apply_boundaries +
-//   collide_stream) of lbm_d3q19 on the paper's 70 x 40 x 46 box at tau = 1, when that module
-//   is registered (the target is stated against it); and
-//   a pure D3Q19 streaming copy on the paper's 70 x 40 x 46 box: per cell, 19
-//   doubles read from one SoA array and written (shifted by c_q, periodic) to another,
-//   OpenMP over z with the same thread count. A real LBM step (collision + streaming +
-//   boundaries) costs more, so the ratio reported is an upper bound on adhesion's share.
+// References, same process, same thread count, run after each repetition of the adhesion
+// steps (as many steps as the repetition had): the real fluid step (apply_boundaries +
+// collide_stream) of lbm_d3q19 on the paper's 70 x 40 x 46 box at tau = 1, when that module is
+// registered (the target is stated against it); and the in-place copy bound of the same
+// lattice (capsim/core/bandwidth.hpp: one array, 19 doubles read + 19 written per cell,
+// 304 B/cell). The report: capsim/core/bench_report.hpp.
 #include "point_body.hpp"
 #include <capsim/adhesion/bell.hpp>
 
+#include <capsim/core/bandwidth.hpp>
+#include <capsim/core/bench_report.hpp>
 #include <capsim/core/error.hpp>
 #include <capsim/core/rng.hpp>
 
@@ -28,7 +30,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <cstring>
 #include <memory>
 #include <ostream>
 #include <string>
@@ -61,65 +62,9 @@ struct PatchScene {
   }
 };
 
-/// Pure D3Q19 streaming (pull) on nx x ny x nz, SoA, periodic; returns seconds per step.
-double d3q19_streaming_seconds(int nx, int ny, int nz, int threads, int steps) {
-  static const int c[19][3] = {{0, 0, 0},  {1, 0, 0},   {-1, 0, 0},  {0, 1, 0},   {0, -1, 0},
-                               {0, 0, 1},  {0, 0, -1},  {1, 1, 0},   {-1, -1, 0}, {1, -1, 0},
-                               {-1, 1, 0}, {1, 0, 1},   {-1, 0, -1}, {1, 0, -1},  {-1, 0, 1},
-                               {0, 1, 1},  {0, -1, -1}, {0, 1, -1},  {0, -1, 1}};
-  const std::size_t n = std::size_t(nx) * std::size_t(ny) * std::size_t(nz);
-  std::vector<double> f(19 * n), g(19 * n);
-  for (std::size_t k = 0; k < f.size(); ++k)
-    f[k] = 1.0 + 1e-3 * double(k % 97);
-  auto stream = [&](const std::vector<double>& src, std::vector<double>& dst) {
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (int z = 0; z < nz; ++z)
-      for (int q = 0; q < 19; ++q) {
-        const int zs = (z - c[q][2] + nz) % nz;
-        const double* s = src.data() + std::size_t(q) * n;
-        double* d = dst.data() + std::size_t(q) * n;
-        for (int y = 0; y < ny; ++y) {
-          const int ys = (y - c[q][1] + ny) % ny;
-          const double* srow = s + (std::size_t(zs) * ny + std::size_t(ys)) * std::size_t(nx);
-          double* drow = d + (std::size_t(z) * ny + std::size_t(y)) * std::size_t(nx);
-          const int cx = c[q][0];
-          // dst[x] = src[(x - cx) mod nx]
-          if (cx == 0) {
-            std::memcpy(drow, srow, sizeof(double) * std::size_t(nx));
-          } else if (cx == 1) {
-            drow[0] = srow[nx - 1];
-            std::memcpy(drow + 1, srow, sizeof(double) * std::size_t(nx - 1));
-          } else {
-            std::memcpy(drow, srow + 1, sizeof(double) * std::size_t(nx - 1));
-            drow[nx - 1] = srow[0];
-          }
-        }
-      }
-  };
-  for (int s = 0; s < 3; ++s) {
-    stream(f, g);
-    f.swap(g);
-  }
-  std::vector<double> blocks;
-  const int per_block = std::max(1, steps / 5);
-  for (int b = 0; b < 5; ++b) {
-    const auto t0 = Clock::now();
-    for (int s = 0; s < per_block; ++s) {
-      stream(f, g);
-      f.swap(g);
-    }
-    blocks.push_back(std::chrono::duration<double>(Clock::now() - t0).count() / per_block);
-  }
-  std::sort(blocks.begin(), blocks.end());
-  // Keep the result observable so the copies cannot be optimised away.
-  volatile double sink = f[n / 2];
-  (void)sink;
-  return blocks[2];
-}
-
 struct Args {
-  int steps = 1000, threads = 0, patch = 20, sweep_steps = 6000;
-  bool sweep = false;
+  int steps = 1000, reps = 5, threads = 0, patch = 20, sweep_steps = 6000;
+  bool sweep = false, json = false;
   std::vector<std::pair<std::string, std::string>> sets; // --set KEY=VALUE (bell keys)
 };
 
@@ -145,6 +90,22 @@ BellParams bench_params(const Args& a) {
   return BellParams::from(ps);
 }
 
+constexpr const char* kUsage =
+    "usage: capsim bench adhesion [--steps N] [--reps N] [--threads N] [--patch N] "
+    "[--set KEY=VALUE ...] [--json]\n"
+    "       capsim bench adhesion --sweep [--sweep-steps N] [--patch N] [--threads N]\n"
+    "  --steps N        timed adhesion steps in all (default 1000), in --reps repetitions of\n"
+    "                   N/reps steps, each followed by as many fluid steps and copy-bound sweeps\n"
+    "  --reps N         repetitions (default 5; medians are printed)\n"
+    "  --threads N      OpenMP threads (default: OMP_NUM_THREADS when set, else OpenMP's "
+    "default)\n"
+    "  --patch N        capsule patch of N x N nodes, 1 to 40 (default 20)\n"
+    "  --set KEY=VALUE  a bell parameter (repeatable; e.g. --set decision_interval=10)\n"
+    "  --json           one JSON object instead of the table\n"
+    "  --sweep          equilibrium bond count vs kappa_over_kT instead of the timing\n"
+    "  --sweep-steps N  steps per kappa_over_kT value of --sweep (default 6000)\n";
+
+// Reads the arguments: 0 to go on, -1 after --help, else 2 (an error, printed).
 int parse(const std::vector<std::string>& args, Args& a, std::ostream& out) {
   for (std::size_t k = 0; k < args.size(); ++k) {
     const std::string& s = args[k];
@@ -158,8 +119,15 @@ int parse(const std::vector<std::string>& args, Args& a, std::ostream& out) {
       return v >= 0;
     };
     bool ok = true;
-    if (s == "--steps")
+    if (s == "--help" || s == "-h") {
+      out << kUsage;
+      return -1;
+    } else if (s == "--steps")
       ok = value(a.steps) && a.steps > 0;
+    else if (s == "--reps")
+      ok = value(a.reps) && a.reps > 0;
+    else if (s == "--json")
+      a.json = true;
     else if (s == "--threads")
       ok = value(a.threads);
     else if (s == "--patch")
@@ -174,12 +142,13 @@ int parse(const std::vector<std::string>& args, Args& a, std::ostream& out) {
     } else
       ok = false;
     if (!ok) {
-      fmt::print(out,
-                 "bench adhesion: bad argument '{}'\nusage: [--steps N] [--threads T] "
-                 "[--patch N (1..40)] [--set KEY=VALUE ...] [--sweep [--sweep-steps N]]\n",
-                 s);
+      fmt::print(out, "bench adhesion: bad argument '{}'\n{}", s, kUsage);
       return 2;
     }
+  }
+  if (a.sweep && a.json) {
+    fmt::print(out, "bench adhesion: --json reports the timing, not --sweep\n{}", kUsage);
+    return 2;
   }
   return 0;
 }
@@ -191,30 +160,8 @@ void step_once(BellAdhesion& bell, PatchScene& scene, std::int64_t step, int thr
   bell.apply_topology(info);
 }
 
-/// Full fluid step (apply_boundaries + collide_stream), median of 5 blocks; seconds per step.
-double fluid_step_seconds(Fluid& fluid, int threads, int steps) {
-  std::int64_t step = 0;
-  auto once = [&]() {
-    const StepInfo info{step++, 1.0, threads};
-    fluid.apply_boundaries(info, nullptr);
-    fluid.collide_stream(info);
-  };
-  for (int s = 0; s < 3; ++s)
-    once();
-  std::vector<double> blocks;
-  const int per_block = std::max(1, steps / 5);
-  for (int b = 0; b < 5; ++b) {
-    const auto t0 = Clock::now();
-    for (int s = 0; s < per_block; ++s)
-      once();
-    blocks.push_back(std::chrono::duration<double>(Clock::now() - t0).count() / per_block);
-  }
-  std::sort(blocks.begin(), blocks.end());
-  return blocks[2];
-}
-
 int timing(const Args& a, std::ostream& out, const BenchFluidFactory& make_fluid) {
-  const int threads = resolve_threads(a.threads);
+  const int threads = bench::pick_threads(a.threads, omp_get_max_threads());
   const BellParams params = bench_params(a);
   PatchScene scene(a.patch, params.l_eq);
   BellAdhesion bell(params, 1);
@@ -225,67 +172,74 @@ int timing(const Args& a, std::ostream& out, const BenchFluidFactory& make_fluid
     step_once(bell, scene, step++, threads); // warm-up: buffers grow
   const std::size_t mem_warm = bell.memory_bytes();
 
-  std::vector<double> blocks;
+  // The references: the fluid step of the paper's box (when lbm_d3q19 is registered) and the
+  // in-place copy bound of the same lattice, with the adhesion's threads.
+  const std::unique_ptr<Fluid> fluid = make_fluid ? make_fluid() : nullptr;
+  const GridExtent ext = fluid ? fluid->extent() : GridExtent{70, 40, 46};
+  const int q = fluid ? fluid->directions() : 19;
+  InPlaceCopy bound(ext.cells(), q, threads);
+  std::int64_t fluid_step = 0;
+  if (fluid) bench::time_fluid_steps(*fluid, fluid_step, threads, 3);
+  bound.time(3);
+
+  bench::BenchCase c{"bell", threads, {}, {}, {}};
   double bonds_sum = 0, pairs_sum = 0;
-  const int per_block = std::max(1, a.steps / 5);
-  for (int b = 0; b < 5; ++b) {
+  const int per_block = std::max(1, a.steps / a.reps);
+  for (int b = 0; b < a.reps; ++b) {
     const auto t0 = Clock::now();
     for (int s = 0; s < per_block; ++s) {
       step_once(bell, scene, step++, threads);
       bonds_sum += double(bell.bond_count());
       pairs_sum += double(bell.pairs_in_range());
     }
-    blocks.push_back(std::chrono::duration<double>(Clock::now() - t0).count() / per_block);
+    c.kernel.push_back(std::chrono::duration<double>(Clock::now() - t0).count() / per_block);
+    if (fluid)
+      c.fluid.push_back(bench::time_fluid_steps(*fluid, fluid_step, threads, per_block) /
+                        per_block);
+    c.bound.push_back(bound.time(per_block) / per_block);
   }
-  std::sort(blocks.begin(), blocks.end());
-  const double t_adh = blocks[2];
-  const double t_ref = d3q19_streaming_seconds(70, 40, 46, threads, std::max(50, a.steps / 10));
-  const double nsteps = 5.0 * per_block;
-  double t_fluid = 0;
-  if (make_fluid) {
-    const std::unique_ptr<Fluid> fluid = make_fluid();
-    t_fluid = fluid_step_seconds(*fluid, threads, std::max(50, a.steps / 10));
-  }
+  const double nsteps = double(a.reps) * per_block;
+  const double mean_bonds = bonds_sum / nsteps;
 
-  fmt::print(out, "capsim bench adhesion (model bell)\n");
-  fmt::print(out,
-             "  geometry: substrate 72x42 nodes at z=0 (spacing 1 dx); capsule patch {}x{} "
-             "nodes (spacing 1 dx) at z = l_eq = {} dx; r_cut = {} dx\n",
-             a.patch, a.patch, params.l_eq, params.r_cut());
-  fmt::print(out, "  threads: {}   timed steps: {} (median of 5 blocks)\n", threads, int(nsteps));
+  bench::BenchReport report;
+  report.benchmark = "adhesion";
+  report.kernel = "one Bell adhesion step (compute_forces + apply_topology, model bell)";
+  if (fluid)
+    report.fluid = fmt::format("lbm_d3q19 {}x{}x{}, tau 1, apply_boundaries + collide_stream",
+                               ext.nx, ext.ny, ext.nz);
+  report.nx = ext.nx;
+  report.ny = ext.ny;
+  report.nz = ext.nz;
+  report.q = q;
+  report.steps = per_block;
+  report.reps = a.reps;
+  report.notes = {
+      {"geometry", fmt::format("substrate 72x42 nodes at z=0 (spacing 1 dx); capsule patch {}x{} "
+                               "nodes (spacing 1 dx) at z = l_eq = {} dx; r_cut = {} dx",
+                               a.patch, a.patch, params.l_eq, params.r_cut())},
+      {"patch", std::to_string(a.patch), true},
+      {"mean_bonds", fmt::format("{:.0f}", mean_bonds), true},
+      {"mean_candidate_pairs", fmt::format("{:.0f}", pairs_sum / nsteps), true},
+      {"bonds_formed_total", std::to_string(bell.formed_total()), true},
+      {"bonds_broken_total", std::to_string(bell.broken_total()), true},
+      {"ns_per_bond",
+       fmt::format("{:.2f}", 1e9 * bench::median(c.kernel) / std::max(1.0, mean_bonds)), true},
+      {"memory_mb_after_warmup", fmt::format("{:.2f}", double(mem_warm) / 1e6), true}};
   for (const auto& [key, value] : a.sets)
-    fmt::print(out, "  set: {} = {}{}\n", key, value,
-               params.paper_schedule() ? "" : "  (a model option: the scalar step)");
-  fmt::print(out, "  mean bonds: {:.0f}   mean candidate pairs (r < r_cut): {:.0f}\n",
-             bonds_sum / nsteps, pairs_sum / nsteps);
-  fmt::print(out, "  bonds formed / broken in total: {} / {}\n", bell.formed_total(),
-             bell.broken_total());
-  fmt::print(out, "  adhesion step:                {:9.1f} us  ({:.1f} ns per bond)\n", 1e6 * t_adh,
-             1e9 * t_adh / std::max(1.0, bonds_sum / nsteps));
-  fmt::print(out,
-             "  D3Q19 streaming 70x40x46:     {:9.1f} us  (19 doubles read + written per "
-             "cell, {:.1f} GB/s)\n",
-             1e6 * t_ref, 19.0 * 16.0 * 70 * 40 * 46 / t_ref * 1e-9);
-  if (t_fluid > 0) {
-    fmt::print(out,
-               "  D3Q19 fluid step 70x40x46:    {:9.1f} us  (lbm_d3q19, tau 1: apply_boundaries + "
-               "collide_stream)\n",
-               1e6 * t_fluid);
-    fmt::print(out, "  adhesion / fluid step:        {:9.3f}   (target <= 0.15: {})\n",
-               t_adh / t_fluid, t_adh / t_fluid <= 0.15 ? "met" : "NOT met");
-  } else {
-    fmt::print(out, "  D3Q19 fluid step:             not timed (lbm_d3q19 not registered)\n");
-  }
-  fmt::print(out,
-             "  adhesion / streaming:         {:9.3f}   (streaming copy: a lower bound on a "
-             "fluid step)\n",
-             t_adh / t_ref);
-  fmt::print(out, "  adhesion memory after warm-up: {:.2f} MB\n", double(mem_warm) / 1e6);
+    report.notes.push_back(
+        {"set " + key,
+         value + (params.paper_schedule() ? "" : " (a model option: the scalar step)")});
+  report.cases = {std::move(c)};
+  report.targets = {{"bell", 0.15}};
+  if (a.json)
+    bench::print_json(report, out);
+  else
+    bench::print_table(report, out);
   return 0;
 }
 
 int sweep(const Args& a, std::ostream& out) {
-  const int threads = resolve_threads(a.threads);
+  const int threads = bench::pick_threads(a.threads, omp_get_max_threads());
   const double values[] = {0.25, 0.5, 1.0, 2.1, 4.0, 8.0, 16.0};
   fmt::print(out, "capsim bench adhesion --sweep: equilibrium Bell bond count vs kappa_over_kT\n");
   fmt::print(out,
@@ -347,7 +301,7 @@ int run_adhesion_benchmark(const std::vector<std::string>& args, std::ostream& o
 int run_adhesion_benchmark(const std::vector<std::string>& args, std::ostream& out,
                            const BenchFluidFactory& fluid) {
   Args a;
-  if (const int rc = parse(args, a, out); rc != 0) return rc;
+  if (const int rc = parse(args, a, out); rc != 0) return rc < 0 ? 0 : rc;
   try {
     return a.sweep ? sweep(a, out) : timing(a, out, fluid);
   } catch (const ConfigError& e) {

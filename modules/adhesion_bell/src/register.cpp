@@ -99,7 +99,7 @@ void register_adhesion_bell(Registry& registry) {
   registry.add_benchmark(
       {"adhesion",
        "Bell adhesion step with ~15,000 bonds vs the D3Q19 70x40x46 fluid step "
-       "and a streaming copy (--sweep: bond count vs kappa_over_kT)",
+       "and its in-place copy bound (--sweep: bond count vs kappa_over_kT)",
        [](const Registry& reg, const std::vector<std::string>& args, std::ostream& out) {
          adhesion::BenchFluidFactory fluid;
          if (const Registry::Entry* e = reg.find("lbm_d3q19"); e && e->kind == ModuleKind::Fluid) {

@@ -552,8 +552,8 @@ TEST_CASE("bench adhesion --set: times the model with bell parameters, rejects b
   CHECK(run_adhesion_benchmark({"--steps", "5", "--patch", "2", "--threads", "1", "--set",
                                 "decision_interval=3", "--set", "bond_reference=tether"},
                                out) == 0);
-  CHECK_THAT(out.str(), Catch::Contains("set: decision_interval = 3"));
-  CHECK_THAT(out.str(), Catch::Contains("set: bond_reference = tether"));
+  CHECK_THAT(out.str(), Catch::Contains("set decision_interval: 3"));
+  CHECK_THAT(out.str(), Catch::Contains("set bond_reference: tether"));
   std::ostringstream bad_key, bad_value, no_value;
   CHECK(run_adhesion_benchmark({"--set", "nope=1"}, bad_key) == 2);
   CHECK_THAT(bad_key.str(), Catch::Contains("nope"));

@@ -567,7 +567,7 @@ TEST_CASE("registration: model 'bell' and benchmark 'adhesion'") {
   REQUIRE(bench);
   std::ostringstream out;
   CHECK(bench->run(reg, {"--steps", "10", "--patch", "4", "--threads", "1"}, out) == 0);
-  CHECK(out.str().find("adhesion / streaming") != std::string::npos);
+  CHECK(out.str().find("# bound: in-place copy") != std::string::npos);
   std::ostringstream bad;
   CHECK(bench->run(reg, {"--frobnicate"}, bad) == 2);
 }

@@ -2,12 +2,19 @@
 // scene geometry: the 70x40x46 D3Q19 box (tau 1, top wall moving), a 3-layer lsm_shell capsule
 // of outer radius 12.5 whose lowest point is 1.5 dx above a flat substrate surface (72 x 42
 // nodes spanning the periodic box at z = 8.5, the top of a 9-layer substrate). The capsule
-// drifts at 1e-3 dx/dt so that cells are covered and uncovered as in a run. Reported: medians
-// over repetitions of the per-step time of the fluid phases (boundaries + collide/stream) and
-// of the coupling phases (hydrodynamic_forces + geometry_update), and their ratio.
+// drifts at 1e-3 dx/dt so that cells are covered and uncovered as in a run. Each repetition runs
+// `steps` steps of the scene and then as many sweeps of the in-place copy bound of its lattice
+// (capsim/core/bandwidth.hpp: one array, 19 doubles read + 19 written per cell, 304 B/cell),
+// same threads. Reported (capsim/core/bench_report.hpp): per case (hydrodynamic_forces,
+// geometry_update, their sum `coupling`, and solid_advance for reference) the median per-step
+// time, the median of the scene's fluid phases (boundaries + collide_stream, the reference the
+// target is stated against) and of the copy bound, and the medians of the per-repetition
+// ratios.
 //
 // The fluid and the shell are built through the factories of the registry the benchmark runs
 // from (lbm_d3q19, lsm_shell), so this module does not link them.
+#include <capsim/core/bandwidth.hpp>
+#include <capsim/core/bench_report.hpp>
 #include <capsim/core/error.hpp>
 #include <capsim/core/registry.hpp>
 #include <capsim/core/scheduler.hpp>
@@ -111,11 +118,19 @@ build(const Registry& registry, const char* name, ModuleKind kind, Lookup lookup
   return info.create(ParamSet::from(info.schema, values, key_path), ctx);
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
-}
+constexpr const char* kUsage =
+    "usage: capsim bench coupling [--steps N] [--reps N] [--threads N] [--warmup N] "
+    "[--static] [--frozen] [--json] [--hash N]\n"
+    "  --steps N    steps per repetition (default 200), each repetition followed by as many\n"
+    "               sweeps of the lattice's in-place copy bound\n"
+    "  --reps N     repetitions (default 5; medians are printed)\n"
+    "  --threads N  OpenMP threads (default: OMP_NUM_THREADS when set, else 1)\n"
+    "  --warmup N   steps before the first repetition (default 20)\n"
+    "  --static     the capsule does not drift (default: 1e-3 dx/dt along x)\n"
+    "  --frozen     the capsule's nodes never move (the coupling's cost without the shell's "
+    "dynamics)\n"
+    "  --json       one JSON object instead of the table\n"
+    "  --hash N     instead of timing: a checksum of the whole state after each of N steps\n";
 
 /// --hash: a checksum of the whole state after every step (node positions, velocities,
 /// forces, the fluid's fields and cell flags, the coupling's counters, ledger and momentum in
@@ -164,9 +179,9 @@ void print_hashes(System& sys, Scheduler& sched, int hash_steps, std::ostream& o
 
 int run_benchmark(const Registry& registry, const std::vector<std::string>& args,
                   std::ostream& out) {
-  int steps = 200, reps = 5, threads = 1, warmup = 20, hash_steps = 0;
+  int steps = 200, reps = 5, threads = 0, warmup = 20, hash_steps = 0;
   double drift = 1e-3;
-  bool frozen = false;
+  bool frozen = false, json = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
     auto next = [&](int& v) {
       if (i + 1 >= args.size())
@@ -174,7 +189,12 @@ int run_benchmark(const Registry& registry, const std::vector<std::string>& args
       v = std::stoi(args[++i]);
       if (v < 1) throw ConfigError("bench coupling " + args[i - 1], args[i], ">= 1", "");
     };
-    if (args[i] == "--steps")
+    if (args[i] == "--help" || args[i] == "-h") {
+      out << kUsage;
+      return 0;
+    } else if (args[i] == "--json")
+      json = true;
+    else if (args[i] == "--steps")
       next(steps);
     else if (args[i] == "--reps")
       next(reps);
@@ -189,11 +209,11 @@ int run_benchmark(const Registry& registry, const std::vector<std::string>& args
     else if (args[i] == "--hash")
       next(hash_steps);
     else {
-      out << "usage: capsim bench coupling [--steps N] [--reps N] [--threads N] [--warmup N] "
-             "[--static] [--frozen] [--hash N]\n";
+      out << "bench coupling: unknown argument '" << args[i] << "'\n" << kUsage;
       return 2;
     }
   }
+  threads = bench::pick_threads(threads, 1);
   System sys(Units::paper());
   sys.fluid = build<Fluid>(
       registry, "lbm_d3q19",
@@ -236,39 +256,63 @@ int run_benchmark(const Registry& registry, const std::vector<std::string>& args
     return 0;
   }
   sched.run(warmup);
-  std::vector<double> fluid_ms, hydro_ms, geom_ms, solid_ms, ratio;
+  const GridExtent ext = sys.fluid->extent();
+  InPlaceCopy bound(ext.cells(), sys.fluid->directions(), threads);
+  bound.time(std::max(1, warmup / 4));
+  const char* names[4] = {"hydrodynamic_forces", "geometry_update", "coupling", "solid_advance"};
+  std::vector<bench::BenchCase> cases;
+  for (const char* n : names)
+    cases.push_back({n, threads, {}, {}, {}});
   for (int r = 0; r < reps; ++r) {
     const auto before = sched.phase_seconds();
     sched.run(steps);
     const auto after = sched.phase_seconds();
-    auto ms = [&](Phase p) {
-      return 1e3 * (after[std::size_t(p)] - before[std::size_t(p)]) / double(steps);
+    const double tb = bound.time(steps) / steps;
+    auto sec = [&](Phase p) {
+      return (after[std::size_t(p)] - before[std::size_t(p)]) / double(steps);
     };
-    const double f = ms(Phase::fluid_boundaries) + ms(Phase::fluid_collide_stream);
-    const double h = ms(Phase::hydrodynamic_forces), g = ms(Phase::geometry_update);
-    fluid_ms.push_back(f);
-    hydro_ms.push_back(h);
-    geom_ms.push_back(g);
-    solid_ms.push_back(ms(Phase::solid_advance));
-    ratio.push_back((h + g) / f);
+    const double f = sec(Phase::fluid_boundaries) + sec(Phase::fluid_collide_stream);
+    const double h = sec(Phase::hydrodynamic_forces), g = sec(Phase::geometry_update);
+    const double kernel[4] = {h, g, h + g, sec(Phase::solid_advance)};
+    for (std::size_t c = 0; c < cases.size(); ++c) {
+      cases[c].kernel.push_back(kernel[c]);
+      cases[c].fluid.push_back(f);
+      cases[c].bound.push_back(tb);
+    }
   }
   const auto* cpl = static_cast<const BounceBack*>(sys.coupling.get());
   const auto& st = cpl->stats();
-  out << fmt::format("capsim bench coupling: 70x40x46 D3Q19, capsule R=12.5 (3 x 642 nodes) "
-                     "above a 72x42 substrate surface, {} threads, {} reps x {} steps "
-                     "(+{} warm-up)\n",
-                     threads, reps, steps, warmup);
-  out << fmt::format("links {}  (capsule {}, substrate {}), solid cells {}, covered {}, "
-                     "uncovered {}\n",
-                     st.links, cpl->body_links(0), cpl->body_links(1), st.solid_cells, st.covered,
-                     st.uncovered);
-  out << fmt::format("{:<34} {:>10}\n", "median per step", "ms");
-  out << fmt::format("{:<34} {:>10.4f}\n", "fluid (boundaries + collide_stream)", median(fluid_ms));
-  out << fmt::format("{:<34} {:>10.4f}\n", "coupling hydrodynamic_forces", median(hydro_ms));
-  out << fmt::format("{:<34} {:>10.4f}\n", "coupling geometry_update", median(geom_ms));
-  out << fmt::format("{:<34} {:>10.4f}\n", "solid_advance (for reference)", median(solid_ms));
-  out << fmt::format("{:<34} {:>9.1f}%  (target <= 30%)\n", "coupling / fluid",
-                     100 * median(ratio));
+  bench::BenchReport report;
+  report.benchmark = "coupling";
+  report.kernel = fmt::format("the coupling phases of a step, capsule R=12.5 (3 x 642 nodes{}) "
+                              "above a 72x42 substrate surface, {} warm-up steps",
+                              frozen      ? ", frozen"
+                              : drift > 0 ? ", drifting"
+                                          : "",
+                              warmup);
+  report.fluid = fmt::format("the same scene's fluid phases (boundaries + collide_stream), "
+                             "lbm_d3q19 {}x{}x{}, tau 1",
+                             ext.nx, ext.ny, ext.nz);
+  report.nx = ext.nx;
+  report.ny = ext.ny;
+  report.nz = ext.nz;
+  report.q = sys.fluid->directions();
+  report.steps = steps;
+  report.reps = reps;
+  report.notes = {{"links", std::to_string(st.links), true},
+                  {"capsule_links", std::to_string(cpl->body_links(0)), true},
+                  {"substrate_links", std::to_string(cpl->body_links(1)), true},
+                  {"solid_cells", std::to_string(st.solid_cells), true},
+                  {"covered", std::to_string(st.covered), true},
+                  {"uncovered", std::to_string(st.uncovered), true},
+                  {"drift", fmt::format("{}", frozen ? 0.0 : drift), true},
+                  {"frozen", frozen ? "true" : "false", true}};
+  report.cases = std::move(cases);
+  report.targets = {{"coupling", 0.30}};
+  if (json)
+    bench::print_json(report, out);
+  else
+    bench::print_table(report, out);
   return 0;
 }
 

@@ -1,7 +1,7 @@
 // capsim_bench_coupling: the `capsim bench coupling` benchmark as a standalone program. It
 // registers every module of this build (the generated builtin list), exactly as the driver
 // does, so the benchmark finds the fluid and the shell it builds through the registry.
-//   capsim_bench_coupling [--steps N] [--reps N] [--threads N] [--warmup N] [--static]
+//   capsim_bench_coupling [--steps N] [--reps N] [--threads N] [--warmup N] [--static] [--json]
 //                         [--frozen] [--hash N]
 #include <capsim/core/registry.hpp>
 #include <capsim/modules.hpp>

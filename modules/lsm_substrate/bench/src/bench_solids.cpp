@@ -1,6 +1,8 @@
 // The "solids" benchmark: see <capsim/bench/solids.hpp>.
 #include <capsim/bench/solids.hpp>
 
+#include <capsim/core/bandwidth.hpp>
+#include <capsim/core/bench_report.hpp>
 #include <capsim/core/registry.hpp>
 
 #include <fmt/format.h>
@@ -12,6 +14,7 @@
 #include <cstdlib>
 #include <initializer_list>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <sstream>
 #include <string>
@@ -22,23 +25,15 @@ namespace capsim::bench {
 namespace {
 using clock_type = std::chrono::steady_clock;
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+/// Seconds per step of `steps` calls of f.
+template <class F>
+double per_step(int steps, F&& f) {
+  const auto t0 = clock_type::now();
+  for (int s = 0; s < steps; ++s)
+    f();
+  return std::chrono::duration<double>(clock_type::now() - t0).count() / steps;
 }
 
-template <class F>
-std::vector<double> time_reps(int reps, F&& f) {
-  std::vector<double> t;
-  t.reserve(std::size_t(reps));
-  for (int r = 0; r < reps; ++r) {
-    const auto t0 = clock_type::now();
-    f(r);
-    t.push_back(std::chrono::duration<double>(clock_type::now() - t0).count());
-  }
-  return t;
-}
 /// The first module of `names` (kind `kind`) that the registry lacks, or "".
 std::string missing(const Registry& registry,
                     std::initializer_list<std::pair<const char*, ModuleKind>> names) {
@@ -59,28 +54,74 @@ std::unique_ptr<ElasticBody> make_body(const Registry& registry, const char* mod
   return info.create(
       ParamSet::from(info.schema, {{"integrator", std::string(integrator)}}, key_path), ctx);
 }
+
+constexpr const char* kUsage =
+    "usage: capsim bench solids [--steps N] [--reps N] [--threads N[,M...]] [--json]\n"
+    "  --steps N     solid steps per repetition (default 1), and as many fluid steps and\n"
+    "                copy-bound sweeps after each repetition\n"
+    "  --reps N      repetitions (default 200; medians are printed)\n"
+    "  --threads N   OpenMP threads, or a list 1,2 (default: OMP_NUM_THREADS when set, else 1 "
+    "and 2)\n"
+    "  --json        one JSON object instead of the table\n";
+
+struct Options {
+  int steps = 1, reps = 200;
+  std::vector<int> threads;
+  bool json = false;
+};
+
+bool parse_count(const std::string& s, int& v, int max) {
+  char* end = nullptr;
+  const long r = std::strtol(s.c_str(), &end, 10);
+  if (s.empty() || *end != '\0' || r < 1 || r > max) return false;
+  v = int(r);
+  return true;
+}
+
+// Reads the arguments; returns -1 to go on, else the exit code (help printed, or an error).
+int parse_options(const std::vector<std::string>& args, Options& o, std::ostream& out) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    bool ok = true;
+    if (a == "--help" || a == "-h") {
+      out << kUsage;
+      return 0;
+    } else if (a == "--json") {
+      o.json = true;
+    } else if ((a == "--steps" || a == "--reps") && i + 1 < args.size()) {
+      ok = parse_count(args[++i], a == "--steps" ? o.steps : o.reps, 1000000);
+    } else if (a == "--threads" && i + 1 < args.size()) {
+      o.threads.clear();
+      std::stringstream ss(args[++i]);
+      std::string item;
+      while (ok && std::getline(ss, item, ','))
+        ok = parse_count(item, o.threads.emplace_back(), 1024);
+      ok = ok && !o.threads.empty();
+    } else {
+      ok = false;
+    }
+    if (!ok) {
+      out << "bench solids: bad argument '" << a << "'"
+          << (args[i] != a ? " '" + args[i] + "'" : std::string()) << "\n"
+          << kUsage;
+      return 2;
+    }
+  }
+  // Without --threads: OMP_NUM_THREADS when set, else 1 and 2 threads.
+  if (o.threads.empty()) {
+    if (const std::optional<int> env = omp_num_threads_env())
+      o.threads = {*env};
+    else
+      o.threads = {1, 2};
+  }
+  return -1;
+}
 } // namespace
 
 int run_solids_benchmark(const Registry& registry, const std::vector<std::string>& args,
                          std::ostream& out) {
-  int reps = 200;
-  std::vector<int> threads{1, 2};
-  // Without --threads: 1 and 2 threads, at most OMP_NUM_THREADS when that is set.
-  if (const char* env = std::getenv("OMP_NUM_THREADS"); env && std::atoi(env) == 1) threads = {1};
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--reps" && i + 1 < args.size()) {
-      reps = std::max(5, std::stoi(args[++i]));
-    } else if (args[i] == "--threads" && i + 1 < args.size()) {
-      threads.clear();
-      std::stringstream ss(args[++i]);
-      std::string item;
-      while (std::getline(ss, item, ','))
-        if (!item.empty()) threads.push_back(std::max(1, std::stoi(item)));
-    } else {
-      out << "usage: solids [--reps N] [--threads 1,2]\n";
-      return 2;
-    }
-  }
+  Options o;
+  if (const int rc = parse_options(args, o, out); rc >= 0) return rc;
   if (const std::string m = missing(registry, {{"lsm_substrate", ModuleKind::Body},
                                                {"lsm_shell", ModuleKind::Body},
                                                {"lbm_d3q19", ModuleKind::Fluid}});
@@ -112,68 +153,64 @@ int run_solids_benchmark(const Registry& registry, const std::vector<std::string
                                                                  "fluid"),
                                                   fluid_ctx);
   std::int64_t fluid_step = 0;
+  const GridExtent ext = fluid->extent();
 
-  // Copy reference: 19 doubles per cell of the 70 x 40 x 46 D3Q19 box, read + written.
-  const std::ptrdiff_t cells = 70 * 40 * 46, q = 19, n = cells * q;
-  std::vector<double> src(static_cast<std::size_t>(n)), dst(static_cast<std::size_t>(n));
-
-  out << fmt::format("solids benchmark: substrate ({} nodes), shell ({} nodes), the modules' "
-                     "defaults (the paper's bodies); {} timed steps per case, medians\n",
-                     substrate[0]->nodes().size(), shell[0]->nodes().size(), reps);
-  out << "references: fluid = LbmD3Q19 70x40x46, tau 1 (apply_boundaries + collide_stream); "
-         "copy = streaming copy of 19 doubles/cell over 70x40x46 cells ("
-      << fmt::format("{:.1f} MB read + {:.1f} MB written per step)\n", n * 8e-6, n * 8e-6);
-  out << fmt::format("{:>8} {:>7} {:>14} {:>12} {:>12} {:>12} {:>11} {:>8} {:>10}\n", "method",
-                     "threads", "substrate [ms]", "shell [ms]", "total [ms]", "fluid [ms]",
-                     "copy [ms]", "ratio", "ratio_copy");
-  bool met = true;
-  for (int t : threads) {
-    double* s = src.data();
-    double* d = dst.data();
-#pragma omp parallel for num_threads(t) schedule(static)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      s[i] = 1.0 + 1e-9 * double(i % 19);
-      d[i] = 0.0;
-    }
-    auto stream = [&](int) {
-#pragma omp parallel for simd num_threads(t) schedule(static)
-      for (std::ptrdiff_t i = 0; i < n; ++i)
-        d[i] = s[i];
-      std::swap(s, d);
-    };
-    time_reps(5, stream);
-    const double copy = median(time_reps(reps, stream));
-    auto fluid_once = [&](int) {
-      const StepInfo fi{fluid_step++, 1.0, t};
-      fluid->apply_boundaries(fi, nullptr);
-      fluid->collide_stream(fi);
-    };
-    time_reps(5, fluid_once);
-    const double ref = median(time_reps(reps, fluid_once));
+  BenchReport report;
+  report.benchmark = "solids";
+  report.kernel = fmt::format("one solid step (advance, dt 1) of the paper's substrate ({} "
+                              "nodes) and shell ({} nodes), the modules' defaults",
+                              substrate[0]->nodes().size(), shell[0]->nodes().size());
+  report.fluid = fmt::format("lbm_d3q19 {}x{}x{}, tau 1, apply_boundaries + collide_stream", ext.nx,
+                             ext.ny, ext.nz);
+  report.nx = ext.nx;
+  report.ny = ext.ny;
+  report.nz = ext.nz;
+  report.q = fluid->directions();
+  report.steps = o.steps;
+  report.reps = o.reps;
+  report.notes = {{"substrate_nodes", std::to_string(substrate[0]->nodes().size()), true},
+                  {"shell_nodes", std::to_string(shell[0]->nodes().size()), true}};
+  report.targets = {{"rk4/total", 1.5}};
+  for (const int t : o.threads) {
+    InPlaceCopy bound(ext.cells(), report.q, t);
+    const StepInfo info{0, 1.0, t};
+    // Warm-up: page faults, thread pool, caches.
+    time_fluid_steps(*fluid, fluid_step, t, 5);
+    bound.time(5);
     for (int i = 0; i < 2; ++i) {
-      const StepInfo info{0, 1.0, t};
-      auto sub = [&](int) { substrate[i]->advance(info); };
-      auto cap = [&](int) { shell[i]->advance(info); };
-      time_reps(5, sub);
-      time_reps(5, cap);
-      const double ts = median(time_reps(reps, sub));
-      const double tc = median(time_reps(reps, cap));
-      const double ratio = (ts + tc) / ref;
-      if (i == 0 && ratio > 1.5) met = false;
-      out << fmt::format("{:>8} {:>7} {:>14.4f} {:>12.4f} {:>12.4f} {:>12.4f} {:>11.4f} {:>8.3f} "
-                         "{:>10.3f}\n",
-                         methods[i], t, 1e3 * ts, 1e3 * tc, 1e3 * (ts + tc), 1e3 * ref, 1e3 * copy,
-                         ratio, (ts + tc) / copy);
+      per_step(5, [&] { substrate[i]->advance(info); });
+      per_step(5, [&] { shell[i]->advance(info); });
+    }
+    // Cases of this thread count: per method substrate, shell, total.
+    const std::size_t first = report.cases.size();
+    for (const char* m : methods)
+      for (const char* part : {"substrate", "shell", "total"})
+        report.cases.push_back({fmt::format("{}/{}", m, part), t, {}, {}, {}});
+    for (int r = 0; r < o.reps; ++r) {
+      const double tf = time_fluid_steps(*fluid, fluid_step, t, o.steps) / o.steps;
+      const double tb = bound.time(o.steps) / o.steps;
+      for (int i = 0; i < 2; ++i) {
+        const double ts = per_step(o.steps, [&] { substrate[i]->advance(info); });
+        const double tc = per_step(o.steps, [&] { shell[i]->advance(info); });
+        const double kernel[3] = {ts, tc, ts + tc};
+        for (int p = 0; p < 3; ++p) {
+          BenchCase& c = report.cases[first + std::size_t(3 * i + p)];
+          c.kernel.push_back(kernel[p]);
+          c.fluid.push_back(tf);
+          c.bound.push_back(tb);
+        }
+      }
     }
   }
-  out << fmt::format(
-      "target (RK4 substrate + shell <= 1.5 x the fluid step at every thread count): {}\n",
-      met ? "met" : "NOT met");
   for (int i = 0; i < 2; ++i)
     if (substrate[i]->find_non_finite() >= 0 || shell[i]->find_non_finite() >= 0) {
       out << "error: non-finite state after the benchmark\n";
       return 1;
     }
+  if (o.json)
+    print_json(report, out);
+  else
+    print_table(report, out);
   return 0;
 }
 
@@ -184,8 +221,8 @@ namespace capsim::modules {
 void register_solids_bench(Registry& registry) {
   registry.add_benchmark(
       {"solids",
-       "time per solid step (paper substrate + shell, RK4/Verlet, 1-2 threads) "
-       "vs the D3Q19 fluid step of the paper's box (and a streaming copy)",
+       "time per solid step (paper substrate + shell, RK4/Verlet) vs the D3Q19 fluid step "
+       "of the paper's box and its in-place copy bound",
        [](const Registry& reg, const std::vector<std::string>& args, std::ostream& out) {
          return bench::run_solids_benchmark(reg, args, out);
        }});

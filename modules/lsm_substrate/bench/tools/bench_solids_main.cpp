@@ -1,7 +1,7 @@
 // capsim_bench_solids: the "solids" benchmark as a standalone program (no driver needed). It
 // registers every module of this build (the generated builtin list), exactly as the driver
 // does, so the benchmark finds the bodies and the fluid it builds through the registry.
-//   build/modules/lsm_substrate/capsim_bench_solids [--reps N] [--threads 1,2]
+//   build/modules/lsm_substrate/capsim_bench_solids [--steps N] [--reps N] [--threads 1,2] [--json]
 #include <capsim/core/registry.hpp>
 #include <capsim/modules.hpp>
 

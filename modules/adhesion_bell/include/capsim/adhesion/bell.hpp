@@ -444,14 +444,18 @@ private:
 
 // --- benchmark -----------------------------------------------------------------------------
 /// `capsim bench adhesion` and the executable capsim_bench_adhesion. Arguments:
-///   --steps N (1000)  --threads T (OpenMP default)  --patch N (20: N x N capsule nodes)
+///   --steps N (1000 timed steps in all)  --reps N (5 repetitions of N/reps steps)
+///   --threads T (OMP_NUM_THREADS when set, else OpenMP's default)  --patch N (20: N x N nodes)
 ///   --set KEY=VALUE   a bell parameter (repeatable; e.g. --set decision_interval=10)
+///   --json            one JSON object instead of the table (capsim/core/bench_report.hpp)
 ///   --sweep           table of equilibrium bond count vs kappa_over_kT instead of timing
-///   --sweep-steps N (6000)
+///   --sweep-steps N (6000)  --help
+/// Each repetition's adhesion steps are followed by as many steps of the reference fluid and
+/// sweeps of the in-place copy bound of its lattice (capsim/core/bandwidth.hpp), same threads.
 /// Writes a report to `out`; returns 0, or 2 for bad arguments.
 int run_adhesion_benchmark(const std::vector<std::string>& args, std::ostream& out);
 /// Builds the fluid whose full step (apply_boundaries + collide_stream) is the benchmark's
-/// reference: the paper's 70 x 40 x 46 box at tau = 1. Empty: only the streaming copy is timed.
+/// reference: the paper's 70 x 40 x 46 box at tau = 1. Empty: only the copy bound is timed.
 using BenchFluidFactory = std::function<std::unique_ptr<Fluid>()>;
 /// As above, also timing `fluid()`'s step in the same process (registration passes the
 /// "lbm_d3q19" factory when that module is registered before this one, as in the builtin list).

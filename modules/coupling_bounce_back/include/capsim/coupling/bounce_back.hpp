@@ -272,10 +272,12 @@ private:
 };
 
 /// `capsim bench coupling [--steps N] [--reps N] [--threads N] [--warmup N] [--static]
-/// [--frozen] [--hash N]`: time of the coupling phases (hydrodynamic_forces + geometry_update)
-/// against the fluid phases for the paper's scene geometry (capsule R = 12.5 above a substrate
-/// surface in the 70x40x46 box). The fluid (lbm_d3q19) and the shell (lsm_shell) are built
-/// through `registry`'s factories; without them it says so and returns 2. Writes to `out`.
+/// [--frozen] [--json] [--hash N]`: time of the coupling phases (hydrodynamic_forces +
+/// geometry_update) against the fluid phases and the lattice's in-place copy bound for the
+/// paper's scene geometry (capsule R = 12.5 above a substrate surface in the 70x40x46 box).
+/// Threads: --threads, else OMP_NUM_THREADS, else 1. The fluid (lbm_d3q19) and the shell
+/// (lsm_shell) are built through `registry`'s factories; without them it says so and returns 2.
+/// Writes to `out`.
 int run_benchmark(const Registry& registry, const std::vector<std::string>& args,
                   std::ostream& out);
 
