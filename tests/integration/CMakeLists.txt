@@ -45,3 +45,35 @@ if(TARGET capsim_driver)
   set_tests_properties(capsim_bench:name_help_is_the_benchmarks PROPERTIES
     PASS_REGULAR_EXPRESSION "Usage: capsim bench scene" LABELS "integration" TIMEOUT 30)
 endif()
+# `capsim bench solids|adhesion|coupling --json`: the fields of the report, both references
+# named (the fluid step and the in-place copy bound with its traffic model), positive finite
+# ratios, one table line per case, and the threads honoured: --threads 1 reports 1, and
+# OMP_NUM_THREADS=1 or 2 without --threads reports that count (check_bench_json.py).
+if(Python3_FOUND AND TARGET capsim_driver AND TARGET capsim::lbm_d3q19 AND
+   TARGET capsim::lsm_shell AND TARGET capsim::lsm_substrate AND
+   TARGET capsim::coupling_bounce_back AND TARGET capsim::adhesion_bell)
+  set(_bench_small_solids --steps 1 --reps 1)
+  set(_bench_small_adhesion --steps 2 --reps 1 --patch 8)
+  set(_bench_small_coupling --steps 1 --reps 1 --warmup 1)
+  foreach(_bench solids adhesion coupling)
+    add_test(NAME capsim_bench:${_bench}_json_threads_1
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_json.py
+        --driver $<TARGET_FILE:capsim_driver> --bench ${_bench} --threads 1 --table --
+        ${_bench_small_${_bench}} --threads 1)
+    foreach(_n 1 2)
+      add_test(NAME capsim_bench:${_bench}_json_omp_num_threads_${_n}
+        COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_bench_json.py
+          --driver $<TARGET_FILE:capsim_driver> --bench ${_bench} --threads ${_n} --
+          ${_bench_small_${_bench}})
+      set_tests_properties(capsim_bench:${_bench}_json_omp_num_threads_${_n} PROPERTIES
+        ENVIRONMENT "OMP_NUM_THREADS=${_n}" LABELS "integration" TIMEOUT 60)
+    endforeach()
+    set_tests_properties(capsim_bench:${_bench}_json_threads_1 PROPERTIES
+      LABELS "integration" TIMEOUT 60)
+    # `capsim bench NAME --help` lists the options, --threads and --json among them.
+    add_test(NAME capsim_bench:${_bench}_help
+      COMMAND $<TARGET_FILE:capsim_driver> bench ${_bench} --help)
+    set_tests_properties(capsim_bench:${_bench}_help PROPERTIES
+      PASS_REGULAR_EXPRESSION "--threads N.*--json" LABELS "integration" TIMEOUT 30)
+  endforeach()
+endif()

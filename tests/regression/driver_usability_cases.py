@@ -360,9 +360,10 @@ def case_bench():
         check(threads == [2], f"--threads 2 gives only 2-thread rows: {threads}")
     else:
         check(False, f"bench lbm --threads 2: {rc}\n{out}")
-    rc, out = run("bench", "solids", "--reps", "5", env=dict(os.environ, OMP_NUM_THREADS="1"))
-    rows = re.findall(r"^\s+(?:rk4|verlet)\s+(\d+)\s", out, re.M)
-    check(rc == 0 and rows and set(rows) == {"1"},
+    rc, out = run("bench", "solids", "--reps", "5", "--json",
+                  env=dict(os.environ, OMP_NUM_THREADS="1"))
+    rows = [c["threads"] for c in json.loads(out)["cases"]] if rc == 0 else []
+    check(rc == 0 and rows and set(rows) == {1},
           f"bench solids under OMP_NUM_THREADS=1 runs only 1-thread rows: {rows}\n{out}")
     rc, out = run("bench", "lbm", "--help")
     check(rc == 0 and "--threads" in out, f"bench lbm --help: {rc}\n{out}")
