@@ -8,6 +8,7 @@
 
 #include <capsim/capsim.hpp>
 #include <capsim/core/bandwidth.hpp>
+#include <capsim/core/bench_report.hpp>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -16,17 +17,12 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <cstdlib>
 #include <string>
 #include <vector>
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
-}
+using capsim::bench::median;
 
 struct Options {
   std::string scene;
@@ -34,14 +30,6 @@ struct Options {
   int steps = 100, warmup = 20, reps = 5, threads = 0;
   bool json = false;
 };
-
-// Thread count: --threads, else OMP_NUM_THREADS, else the scene's run.threads.
-int pick_threads(const Options& o, const capsim::Scene& scene) {
-  if (o.threads > 0) return o.threads;
-  if (const char* env = std::getenv("OMP_NUM_THREADS"); env && std::atoi(env) > 0)
-    return std::atoi(env);
-  return std::max(1, scene.run.threads);
-}
 
 struct Result {
   std::array<std::vector<double>, capsim::phase_count> phase; ///< seconds per step, per rep
@@ -78,7 +66,8 @@ int run_scene_benchmark(const capsim::Registry& registry, const std::vector<std:
   }
 
   capsim::Scene scene = capsim::load_scene_file(o.scene, registry, o.sets);
-  const int threads = pick_threads(o, scene);
+  // Thread count: --threads, else OMP_NUM_THREADS, else the scene's run.threads.
+  const int threads = capsim::bench::pick_threads(o.threads, scene.run.threads);
   scene.run.threads = threads;
   omp_set_num_threads(threads);
   auto sys = capsim::build_system(scene, registry, capsim::Log{});
