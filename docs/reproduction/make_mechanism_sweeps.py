@@ -25,8 +25,8 @@ SWEEPS = {
              "# gamma_dot_0 (the ends and the middle of the figure)", 3,
              [(0.16, 0.073, k) for k in (1.5, 4.0, 7.6)]),
     "onset": ("the onset scan: the Fig. 3 curve-1 point (shear 0.1 gamma_dot_0, E 0.061) at\n"
-              "# k_off 1.5 / 0.5 / 0.1 / 0.02 / 0.005 gamma_dot_0 (k_off/gamma_dot 15 ... 0.05)", 1,
-             [(0.1, 0.061, k) for k in (1.5, 0.5, 0.1, 0.02, 0.005)]),
+              "# k_off 0.5 / 0.05 / 0.005 gamma_dot_0 (k_off/gamma_dot 5 / 0.5 / 0.05)", 1,
+             [(0.1, 0.061, k) for k in (0.5, 0.05, 0.005)]),
 }
 
 HEAD = """# The mechanism map, {what}.
