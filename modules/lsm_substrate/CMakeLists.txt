@@ -18,6 +18,11 @@ if(TARGET capsim::lsm_shell)
   add_executable(capsim_solids_accuracy tools/solids_accuracy.cpp)
   target_link_libraries(capsim_solids_accuracy PRIVATE capsim::lsm_substrate capsim::lsm_shell
                                                        capsim_warnings capsim_tuning)
+  # Positions after N steps of the paper's substrate + shell, and their comparison between two
+  # builds (checks that a kernel change only moves results by round-off).
+  add_executable(capsim_solids_positions tools/solids_positions.cpp)
+  target_link_libraries(capsim_solids_positions PRIVATE capsim::lsm_substrate capsim::lsm_shell
+                                                        capsim_warnings capsim_tuning)
 endif()
 
 if(CAPSIM_BUILD_TESTS)

@@ -5,6 +5,7 @@
 #include <capsim/core/registry.hpp>
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -57,31 +58,88 @@ void SpringNetwork::finalize() {
       nk_[slot] = k_[s];
     }
   }
+  // Blocked transpose: block b holds nodes [b*W, b*W + W), slot q of lane l at
+  // block_offset_[b] + q*W + l. A padding slot (past a node's degree, or a lane past the last
+  // node) is a zero-stiffness spring to a node at non-zero distance, so it adds +-0 to the sums.
+  constexpr int W = kLanes;
+  const std::size_t blocks = (nodes_ + W - 1) / W;
+  block_offset_.assign(blocks + 1, 0);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    std::int32_t deg = 0;
+    for (std::size_t i = b * W; i < std::min(nodes_, b * W + W); ++i)
+      deg = std::max(deg, offset_[i + 1] - offset_[i]);
+    block_offset_[b + 1] = block_offset_[b] + deg * W;
+  }
+  block_nbr_.assign(std::size_t(block_offset_[blocks]), 0);
+  block_rest_.assign(block_nbr_.size(), 1.0);
+  block_k_.assign(block_nbr_.size(), 0.0);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const std::int32_t deg = (block_offset_[b + 1] - block_offset_[b]) / W;
+    for (int l = 0; l < W; ++l) {
+      const std::size_t i = b * W + std::size_t(l);
+      // A lane past the last node repeats the last node (its result is not stored).
+      const std::size_t node = std::min(i, nodes_ - 1);
+      const std::int32_t n0 = offset_[node], n1 = offset_[node + 1];
+      for (std::int32_t q = 0; q < deg; ++q) {
+        const auto slot = std::size_t(block_offset_[b] + q * W + l);
+        const std::int32_t src = q < n1 - n0 ? n0 + q : n0; // padding: the first neighbour, k = 0
+        block_nbr_[slot] = nbr_[std::size_t(src)];
+        if (q < n1 - n0) {
+          block_rest_[slot] = nrest_[std::size_t(src)];
+          block_k_[slot] = nk_[std::size_t(src)];
+        }
+      }
+    }
+  }
 }
 
 void SpringNetwork::forces(const double* x, const double* y, const double* z, double* fx,
                            double* fy, double* fz, int threads) const {
+#pragma omp parallel num_threads(threads) if (threads > 1 && nodes_ > 512)
+  forces_team(x, y, z, fx, fy, fz);
+}
+
+// F_i = sum_j -k_ij (r_ij - l_ij) / r_ij * (x_i - x_j), kLanes nodes per SIMD vector, each lane
+// summing its own node's springs in CSR order.
+void SpringNetwork::forces_team(const double* x, const double* y, const double* z, double* fx,
+                                double* fy, double* fz) const {
+  constexpr int W = kLanes;
   const auto n = static_cast<std::ptrdiff_t>(nodes_);
-  const std::int32_t* off = offset_.data();
-  const std::int32_t* nb = nbr_.data();
-  const double* l0 = nrest_.data();
-  const double* kk = nk_.data();
-#pragma omp parallel for num_threads(threads) if (threads > 1 && n > 512) schedule(static)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
-    double sx = 0, sy = 0, sz = 0;
-    const double xi = x[i], yi = y[i], zi = z[i];
-    for (std::int32_t s = off[i]; s < off[i + 1]; ++s) {
-      const std::int32_t j = nb[s];
-      const double dx = xi - x[j], dy = yi - y[j], dz = zi - z[j];
-      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const double c = -kk[s] * (r - l0[s]) / r;
-      sx += c * dx;
-      sy += c * dy;
-      sz += c * dz;
+  const auto blocks = static_cast<std::ptrdiff_t>(block_offset_.size()) - 1;
+  const std::int32_t* boff = block_offset_.data();
+#pragma omp for schedule(static)
+  for (std::ptrdiff_t b = 0; b < blocks; ++b) {
+    const std::ptrdiff_t i0 = b * W;
+    const std::ptrdiff_t len = std::min<std::ptrdiff_t>(W, n - i0);
+    const std::int32_t deg = (boff[b + 1] - boff[b]) / W;
+    double xi[W], yi[W], zi[W], sx[W], sy[W], sz[W];
+    for (int l = 0; l < W; ++l) {
+      const std::ptrdiff_t i = std::min(i0 + l, n - 1);
+      xi[l] = x[i];
+      yi[l] = y[i];
+      zi[l] = z[i];
+      sx[l] = sy[l] = sz[l] = 0.0;
     }
-    fx[i] = sx;
-    fy[i] = sy;
-    fz[i] = sz;
+    const std::int32_t* __restrict nb = block_nbr_.data() + boff[b];
+    const double* __restrict l0 = block_rest_.data() + boff[b];
+    const double* __restrict kk = block_k_.data() + boff[b];
+    for (std::int32_t q = 0; q < deg; ++q) {
+#pragma omp simd
+      for (int l = 0; l < W; ++l) {
+        const std::int32_t j = nb[q * W + l];
+        const double dx = xi[l] - x[j], dy = yi[l] - y[j], dz = zi[l] - z[j];
+        const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+        const double c = -kk[q * W + l] * (r - l0[q * W + l]) / r;
+        sx[l] += c * dx;
+        sy[l] += c * dy;
+        sz[l] += c * dz;
+      }
+    }
+    for (std::ptrdiff_t l = 0; l < len; ++l) {
+      fx[i0 + l] = sx[l];
+      fy[i0 + l] = sy[l];
+      fz[i0 + l] = sz[l];
+    }
   }
 }
 
@@ -110,7 +168,9 @@ double SpringNetwork::gershgorin() const {
 std::size_t SpringNetwork::memory_bytes() const {
   return a_.size() * (2 * sizeof(std::int32_t) + 2 * sizeof(double)) +
          offset_.size() * sizeof(std::int32_t) +
-         nbr_.size() * (sizeof(std::int32_t) + 2 * sizeof(double));
+         nbr_.size() * (sizeof(std::int32_t) + 2 * sizeof(double)) +
+         block_offset_.size() * sizeof(std::int32_t) +
+         block_nbr_.size() * (sizeof(std::int32_t) + 2 * sizeof(double));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -183,10 +243,23 @@ std::size_t lsm_shell_memory_estimate(const ShellParams& p) {
   const std::size_t nodes = per * L;
   const std::size_t springs = L * edges + (L - 1) * (per + 2 * edges);
   const std::size_t work = p.integrator.internal_damping > 0 ? 18 : 15; // integrator arrays
+  // Blocked CSR: each block of kLanes nodes padded to the largest degree of the layers it
+  // touches (a layer-l node has d in-layer springs and d + 1 to each adjacent layer; d <= 6,
+  // d = 5 on the bare icosahedron).
+  const std::size_t W = body::SpringNetwork::kLanes, d = s == 0 ? 5 : 6;
+  const std::size_t blocks = (nodes + W - 1) / W;
+  std::size_t slots = 0;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    std::size_t deg = 0;
+    for (std::size_t l = b * W / per; l <= std::min(nodes - 1, b * W + W - 1) / per; ++l)
+      deg = std::max(deg, d + (l > 0 ? d + 1 : 0) + (l + 1 < L ? d + 1 : 0));
+    slots += deg * W;
+  }
   return nodes * (9 * sizeof(double) + 1) + nodes * work * sizeof(double) +
          springs * (2 * sizeof(std::int32_t) + 2 * sizeof(double)) +
          (nodes + 1) * sizeof(std::int32_t) +
          2 * springs * (sizeof(std::int32_t) + 2 * sizeof(double)) +
+         (blocks + 1) * sizeof(std::int32_t) + slots * (sizeof(std::int32_t) + 2 * sizeof(double)) +
          2 * faces * 3 * sizeof(std::int32_t) + per * sizeof(std::int32_t);
 }
 
@@ -247,6 +320,17 @@ LsmShell::LsmShell(std::string name, const ShellParams& p, std::string key_path)
     adhesive_[i] = std::int32_t(i);
 
   prepare_integrator(net_.gershgorin());
+}
+
+// The gather reads the positions of any node, so a node's stage update may only run once the
+// whole team has finished: the blocks' omp for ends with the barrier, then every thread hands
+// over its share of the nodes.
+void LsmShell::internal_forces_team(const double* x, const double* y, const double* z, double* fx,
+                                    double* fy, double* fz, solid::RangeDone done) const {
+  net_.forces_team(x, y, z, fx, fy, fz);
+  const auto n = static_cast<std::ptrdiff_t>(nodes_.size());
+  const std::ptrdiff_t t = omp_get_thread_num(), nt = omp_get_num_threads();
+  done(n * t / nt, n * (t + 1) / nt);
 }
 
 void LsmShell::set_integrator(const solid::Settings& s) {

@@ -9,10 +9,13 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
+#include <vector>
 
 using namespace capsim;
 using body::LsmShell;
@@ -582,4 +585,111 @@ TEST_CASE("breathing mode in vacuum: simulation vs stiffness eigenmode vs thin s
               b.rho_s, b.R_mid, wall);
   CHECK(b.overlap > 0.9);
   CHECK(b.omega_sim == Approx(b.omega_eigen).epsilon(0.005));
+}
+
+TEST_CASE("shell forces: blocked SIMD gather equals the scalar CSR sum bit for bit",
+          "[lsm_shell][forces]") {
+  // Every subdivision level (node counts that are and are not multiples of the block width),
+  // 1 to 3 layers, deformed; the reference sums each node's CSR springs in order.
+  for (int sub : {0, 1, 2}) {
+    for (int layers : {1, 2, 3}) {
+      INFO("subdivisions " << sub << ", layers " << layers);
+      ShellParams p = small_shell(sub, 0.01);
+      p.layers = layers;
+      p.layer_spacing = 0.2;
+      LsmShell s("c", p);
+      NodeSet& n = s.nodes();
+      std::mt19937 rng(3);
+      std::uniform_real_distribution<double> u(-0.05, 0.05);
+      for (std::size_t i = 0; i < n.size(); ++i) {
+        n.x[i] += u(rng);
+        n.y[i] += u(rng);
+        n.z[i] += u(rng);
+      }
+      const body::SpringNetwork& net = s.network();
+      const std::size_t N = n.size();
+      std::vector<double> ref(3 * N, 0.0), got(3 * N, -1.0);
+      std::vector<std::vector<std::size_t>> springs(N); // each node's springs in CSR order
+      for (std::size_t q = 0; q < net.spring_count(); ++q) {
+        springs[std::size_t(net.spring_a(q))].push_back(q);
+        springs[std::size_t(net.spring_b(q))].push_back(q);
+      }
+      for (std::size_t i = 0; i < N; ++i) {
+        double sx = 0, sy = 0, sz = 0;
+        for (const std::size_t q : springs[i]) {
+          const auto j = std::size_t(net.spring_a(q)) == i ? std::size_t(net.spring_b(q))
+                                                           : std::size_t(net.spring_a(q));
+          const double dx = n.x[i] - n.x[j], dy = n.y[i] - n.y[j], dz = n.z[i] - n.z[j];
+          const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+          const double c = -net.stiffness(q) * (r - net.rest(q)) / r;
+          sx += c * dx;
+          sy += c * dy;
+          sz += c * dz;
+        }
+        ref[i] = sx;
+        ref[N + i] = sy;
+        ref[2 * N + i] = sz;
+      }
+      for (int threads : {1, 2}) {
+        s.internal_forces(n.x.data(), n.y.data(), n.z.data(), got.data(), got.data() + N,
+                          got.data() + 2 * N, threads);
+        std::size_t differ = 0;
+        double err = 0;
+        for (std::size_t i = 0; i < 3 * N; ++i) {
+          differ += got[i] != ref[i];
+          err = std::max(err, std::abs(got[i] - ref[i]));
+        }
+        INFO("threads " << threads << ": " << differ << " differ, max |diff| " << err);
+        CHECK(differ == 0);
+      }
+    }
+  }
+}
+
+TEST_CASE("advance: the fused RK4 step is bit-identical to rk4_step at 1 and 2 threads, verlet "
+          "alongside",
+          "[lsm_shell][integrator]") {
+  // The paper's shell (1926 nodes: above SpringBody::kMinTeamNodes, so 2 threads share the
+  // step), with internal damping (the rigid-motion term) and a load that deforms it.
+  ShellParams p;
+  p.integrator.internal_damping = 0.05;
+  LsmShell one("c", p), two("c", p), ref("c", p);
+  REQUIRE(one.nodes().size() >= solid::SpringBody::kMinTeamNodes);
+  solid::Workspace w;
+  w.resize(ref.nodes().size(), true);
+  auto force = [&ref](const double* x, const double* y, const double* z, double* fx, double* fy,
+                      double* fz) { ref.internal_forces(x, y, z, fx, fy, fz, 1); };
+  auto same = [](const NodeSet& a, const NodeSet& b) {
+    const std::size_t bytes = a.size() * sizeof(double);
+    for (auto m : {&NodeSet::x, &NodeSet::y, &NodeSet::z, &NodeSet::vx, &NodeSet::vy, &NodeSet::vz})
+      if (std::memcmp((a.*m).data(), (b.*m).data(), bytes) != 0) return false;
+    return true;
+  };
+  const solid::Method plan[] = {solid::Method::RK4, solid::Method::Verlet, solid::Method::RK4};
+  for (const solid::Method m : plan) {
+    solid::Settings st = p.integrator;
+    st.method = m;
+    for (LsmShell* s : {&one, &two, &ref})
+      s->set_integrator(st);
+    for (int t = 0; t < 20; ++t) {
+      for (LsmShell* s : {&one, &two, &ref}) {
+        NodeSet& n = s->nodes();
+        for (std::size_t i = 0; i < n.size(); ++i) {
+          n.fx[i] = 1e-3 * std::sin(0.37 * double(i));
+          n.fy[i] = 1e-3 * std::cos(0.11 * double(i));
+          n.fz[i] = -1e-3 * n.z[i] / p.radius;
+        }
+      }
+      one.advance({t, 1.0, 1});
+      two.advance({t, 1.0, 2});
+      solid::advance(ref.nodes(), w, 1.0, st, force);
+    }
+    CHECK(same(one.nodes(), ref.nodes()));
+    CHECK(same(two.nodes(), ref.nodes()));
+  }
+  const LsmShell rest("c", p);
+  double moved = 0;
+  for (std::size_t i = 0; i < rest.nodes().size(); ++i)
+    moved = std::max(moved, std::abs(one.nodes().x[i] - rest.nodes().x[i]));
+  CHECK(moved > 1e-3);
 }

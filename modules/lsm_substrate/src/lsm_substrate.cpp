@@ -283,19 +283,35 @@ void LsmSubstrate::forces_plane(int k, const double* x, const double* y, const d
 void LsmSubstrate::internal_forces(const double* x, const double* y, const double* z, double* fx,
                                    double* fy, double* fz, int threads) const {
   const std::ptrdiff_t n = std::ptrdiff_t(nodes_.size());
-  const int nz = p_.nz;
-  // Two colours of planes: bonds from plane k write planes k and k+1, so all even planes can
-  // run concurrently, then all odd planes.
+  auto none = [](std::ptrdiff_t, std::ptrdiff_t) {};
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
 #pragma omp for simd schedule(static)
     for (std::ptrdiff_t i = 0; i < n; ++i)
       fx[i] = fy[i] = fz[i] = 0.0;
-    for (int colour = 0; colour < 2; ++colour) {
-#pragma omp for schedule(static)
-      for (int k = colour; k < nz; k += 2)
-        forces_plane(k, x, y, z, fx, fy, fz);
-    }
+    internal_forces_team(x, y, z, fx, fy, fz, solid::detail::range_done(none));
+  }
+}
+
+// Two colours of planes: bonds from plane k write planes k and k+1, so all even planes can run
+// concurrently, then all odd planes; every node gets its contributions in the same order
+// (colour, then the plane's rows and directions) whatever the team. Once odd plane k is done,
+// planes k and k + 1 have their final force and no remaining bond reads their positions (only
+// bonds of planes k - 1, k and k + 1 do), so they go to the stage update at once; plane 0
+// (its only bonds are its own, colour 0) goes with plane 1. Round-robin plane assignment
+// balances the lighter top plane (in-plane bonds only).
+void LsmSubstrate::internal_forces_team(const double* x, const double* y, const double* z,
+                                        double* fx, double* fy, double* fz,
+                                        solid::RangeDone done) const {
+  const int nz = p_.nz;
+  const std::ptrdiff_t plane = std::ptrdiff_t(p_.nx) * std::ptrdiff_t(p_.ny);
+#pragma omp for schedule(static, 1)
+  for (int k = 0; k < nz; k += 2)
+    forces_plane(k, x, y, z, fx, fy, fz);
+#pragma omp for schedule(static, 1) nowait
+  for (int k = 1; k < nz; k += 2) {
+    forces_plane(k, x, y, z, fx, fy, fz);
+    done((k == 1 ? 0 : k) * plane, std::min(k + 2, nz) * plane);
   }
 }
 

@@ -7,8 +7,10 @@
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 
 using namespace capsim;
@@ -312,4 +314,66 @@ TEST_CASE("registry: schema, parameters, memory estimate, report", "[lsm_substra
   CHECK_THROWS_AS(ParamSet::from(info.schema, {{"nz", std::int64_t(1)}}, "bodies[1]"), ConfigError);
   CHECK_THROWS_AS(ParamSet::from(info.schema, {{"adhesive", std::string("bottom")}}, "bodies[1]"),
                   ConfigError);
+}
+
+namespace {
+
+bool same_state(const NodeSet& a, const NodeSet& b) {
+  const std::size_t bytes = a.size() * sizeof(double);
+  for (auto m : {&NodeSet::x, &NodeSet::y, &NodeSet::z, &NodeSet::vx, &NodeSet::vy, &NodeSet::vz})
+    if (a.size() != b.size() || std::memcmp((a.*m).data(), (b.*m).data(), bytes) != 0) return false;
+  return true;
+}
+
+void push(NodeSet& n, double amp) {
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    n.fx[i] = amp * std::sin(0.37 * double(i));
+    n.fy[i] = amp * std::cos(0.11 * double(i));
+    n.fz[i] = -amp * (1.0 + 0.5 * std::sin(0.05 * double(i)));
+  }
+}
+
+} // namespace
+
+TEST_CASE("advance: the fused RK4 step is bit-identical to rk4_step at 1 and 2 threads, verlet "
+          "alongside",
+          "[lsm_substrate][integrator]") {
+  // 12 x 10 x 9 = 1080 nodes (above SpringBody::kMinTeamNodes, so 2 threads share the step);
+  // odd nz: plane 0 and the top plane both go through the plane-pair hand-over.
+  for (int nz : {9, 10}) {
+    INFO("nz = " << nz);
+    const SubstrateParams p = block(12, 10, nz, 5e-3, true);
+    LsmSubstrate one("s", p), two("s", p), ref("s", p);
+    REQUIRE(one.nodes().size() >= solid::SpringBody::kMinTeamNodes);
+    for (LsmSubstrate* s : {&one, &two, &ref})
+      perturb(*s, 0.05, 7);
+    // The reference: the plain RK4 step with an overwriting force functor.
+    solid::Workspace w;
+    w.resize(ref.nodes().size());
+    auto force = [&ref](const double* x, const double* y, const double* z, double* fx, double* fy,
+                        double* fz) { ref.internal_forces(x, y, z, fx, fy, fz, 1); };
+    // RK4, then Verlet (the workspace's force cache), then RK4 again (forces re-zeroed).
+    const solid::Method plan[] = {solid::Method::RK4, solid::Method::Verlet, solid::Method::RK4};
+    for (const solid::Method m : plan) {
+      solid::Settings st = p.integrator;
+      st.method = m;
+      for (LsmSubstrate* s : {&one, &two, &ref})
+        s->set_integrator(st);
+      for (int t = 0; t < 20; ++t) {
+        for (LsmSubstrate* s : {&one, &two, &ref})
+          push(s->nodes(), 1e-4);
+        one.advance({t, 1.0, 1});
+        two.advance({t, 1.0, 2});
+        solid::advance(ref.nodes(), w, 1.0, st, force);
+      }
+      CHECK(same_state(one.nodes(), ref.nodes()));
+      CHECK(same_state(two.nodes(), ref.nodes()));
+    }
+    // The bodies moved (the comparison is not between untouched states).
+    const LsmSubstrate rest("s", p);
+    double moved = 0;
+    for (std::size_t i = 0; i < rest.nodes().size(); ++i)
+      moved = std::max(moved, std::abs(one.nodes().z[i] - rest.nodes().z[i]));
+    CHECK(moved > 0.01);
+  }
 }

@@ -28,6 +28,14 @@
 // bounded above by Gershgorin, omega_max^2 <= max_i sum_j 2 k_ij / M (proof: u^T K u =
 // sum_b k_b ((u_i - u_j).n)^2 <= sum_b 2 k_b (|u_i|^2 + |u_j|^2)).
 //
+// rk4_step_team is the same RK4 step for a force kernel that runs inside the step's one
+// parallel region (see TeamForce below): the stage update of a node range runs as soon as the
+// kernel has finished that range (while it is in cache), it also saves the start state (first
+// stage) and zeroes the range's force for the next evaluation, so a step makes one pass over
+// the state per stage instead of three. Every node is updated by the same formulas as in
+// rk4_step, and the kernel's per-node order of additions does not depend on the team size, so
+// the positions are bit-identical for any thread count.
+//
 // No allocation happens in step(): the Workspace is sized once by resize().
 // References: Hairer, Lubich & Wanner, Geometric Numerical Integration (2006), ch. I and VIII.
 #pragma once
@@ -84,6 +92,7 @@ struct Workspace {
   std::vector<double> fx, fy, fz;                ///< internal force of the current stage
   std::vector<double> rx, ry, rz;  ///< gamma_int v_rigid (allocated only with internal damping)
   bool verlet_force_valid = false; ///< fx..fz hold F_int at positions x0..z0
+  bool forces_zero = true;         ///< fx..fz are all zero (as rk4_step_team leaves them)
 
   void resize(std::size_t n, bool internal_damping = false) {
     for (auto* v : {&x0, &y0, &z0, &vx0, &vy0, &vz0, &ax, &ay, &az, &bx, &by, &bz, &fx, &fy, &fz})
@@ -91,6 +100,7 @@ struct Workspace {
     for (auto* v : {&rx, &ry, &rz})
       v->assign(internal_damping ? n : 0, 0.0);
     verlet_force_valid = false;
+    forces_zero = true;
   }
   std::size_t memory_bytes() const { return (15 * x0.size() + 3 * rx.size()) * sizeof(double); }
 };
@@ -101,9 +111,12 @@ namespace detail {
 // (nodes.x, nodes.v); accumulate with weight w; move the stage state to x0 + c*h*k.
 // last: final combination x = x0 + h/6 (sum), v = v0 + h/6 (sum).
 // Kept as a plain loop over __restrict pointers so that it vectorises.
-template <bool first, bool last, bool rigid>
+// save: first stage only, also do what save_state does (fixed nodes' velocity to zero, start
+// state to x0..vz0) from the current state. zero: set the stage force to zero once used.
+template <bool first, bool last, bool rigid, bool save = false, bool zero = false>
 void rk4_stage_range(NodeSet& n, Workspace& w, double h, double c, double weight, const Settings& s,
                      std::ptrdiff_t begin, std::ptrdiff_t end) {
+  static_assert(first || !save, "the start state is saved in the first stage");
   const double inv_m = 1.0 / s.mass, g = s.damping + s.internal_damping;
   double* __restrict x = n.x.data();
   double* __restrict y = n.y.data();
@@ -121,24 +134,34 @@ void rk4_stage_range(NodeSet& n, Workspace& w, double h, double c, double weight
   double* __restrict bx = w.bx.data();
   double* __restrict by = w.by.data();
   double* __restrict bz = w.bz.data();
-  const double* __restrict fx = w.fx.data();
-  const double* __restrict fy = w.fy.data();
-  const double* __restrict fz = w.fz.data();
+  double* __restrict fx = w.fx.data();
+  double* __restrict fy = w.fy.data();
+  double* __restrict fz = w.fz.data();
   const double* __restrict rx = w.rx.data();
   const double* __restrict ry = w.ry.data();
   const double* __restrict rz = w.rz.data();
-  const double* __restrict x0 = w.x0.data();
-  const double* __restrict y0 = w.y0.data();
-  const double* __restrict z0 = w.z0.data();
-  const double* __restrict vx0 = w.vx0.data();
-  const double* __restrict vy0 = w.vy0.data();
-  const double* __restrict vz0 = w.vz0.data();
+  double* __restrict x0 = w.x0.data();
+  double* __restrict y0 = w.y0.data();
+  double* __restrict z0 = w.z0.data();
+  double* __restrict vx0 = w.vx0.data();
+  double* __restrict vy0 = w.vy0.data();
+  double* __restrict vz0 = w.vz0.data();
   const double ch = c * h, h6 = h / 6.0;
 #pragma omp simd
   for (std::ptrdiff_t i = begin; i < end; ++i) {
     const double free = fixed[i] ? 0.0 : inv_m;
-    const double kxv = vx[i], kyv = vy[i], kzv = vz[i];
+    double kxv = vx[i], kyv = vy[i], kzv = vz[i];
+    if constexpr (save) {
+      if (fixed[i]) kxv = kyv = kzv = 0.0;
+      x0[i] = x[i];
+      y0[i] = y[i];
+      z0[i] = z[i];
+      vx0[i] = kxv;
+      vy0[i] = kyv;
+      vz0[i] = kzv;
+    }
     double ux = fx[i] + ex[i], uy = fy[i] + ey[i], uz = fz[i] + ez[i];
+    if constexpr (zero) fx[i] = fy[i] = fz[i] = 0.0;
     if constexpr (rigid) {
       ux += rx[i];
       uy += ry[i];
@@ -313,6 +336,87 @@ void rk4_step(NodeSet& n, Workspace& w, double h, const Settings& s, Force&& for
   f();
   detail::rk4_stage<false, true>(n, w, h, 0.0, 1.0, s);
   w.verlet_force_valid = false;
+  w.forces_zero = false;
+}
+
+/// Callback of a team force kernel: the force on nodes [begin, end) is final.
+struct RangeDone {
+  void (*fn)(void* ctx, std::ptrdiff_t begin, std::ptrdiff_t end) = nullptr;
+  void* ctx = nullptr;
+  void operator()(std::ptrdiff_t begin, std::ptrdiff_t end) const { fn(ctx, begin, end); }
+};
+
+namespace detail {
+template <class F>
+RangeDone range_done(F& f) {
+  return {[](void* c, std::ptrdiff_t b, std::ptrdiff_t e) { (*static_cast<F*>(c))(b, e); }, &f};
+}
+
+template <bool rigid, class TeamForce>
+void rk4_team_stages(NodeSet& n, Workspace& w, double h, const Settings& s, int team,
+                     TeamForce& force) {
+  const std::ptrdiff_t N = static_cast<std::ptrdiff_t>(n.size());
+  const bool zero_first = !w.forces_zero;
+#pragma omp parallel num_threads(team) if (team > 1)
+  {
+    if (zero_first) {
+#pragma omp for simd schedule(static)
+      for (std::ptrdiff_t i = 0; i < N; ++i)
+        w.fx[i] = w.fy[i] = w.fz[i] = 0.0;
+    }
+    auto eval = [&](auto&& update) {
+      auto done = range_done(update);
+      force(n.x.data(), n.y.data(), n.z.data(), w.fx.data(), w.fy.data(), w.fz.data(), done);
+    };
+    auto s1 = [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+      rk4_stage_range<true, false, rigid, true, true>(n, w, h, 0.5, 1.0, s, b, e);
+    };
+    auto s2 = [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+      rk4_stage_range<false, false, rigid, false, true>(n, w, h, 0.5, 2.0, s, b, e);
+    };
+    auto s3 = [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+      rk4_stage_range<false, false, rigid, false, true>(n, w, h, 1.0, 2.0, s, b, e);
+    };
+    auto s4 = [&](std::ptrdiff_t b, std::ptrdiff_t e) {
+      rk4_stage_range<false, true, rigid, false, true>(n, w, h, 0.0, 1.0, s, b, e);
+    };
+    eval(s1);
+#pragma omp barrier
+    eval(s2);
+#pragma omp barrier
+    eval(s3);
+#pragma omp barrier
+    eval(s4);
+  }
+}
+} // namespace detail
+
+/// A team force kernel for rk4_step_team:
+///     force(x, y, z, fx, fy, fz, RangeDone done)
+/// is called by every thread of the step's parallel region (a team of one when serial) and may
+/// use orphaned worksharing constructs and barriers of that team. On entry f is zero; it ADDS
+/// the internal force at (x, y, z) to f, and calls done(begin, end) for node ranges that
+/// partition [0, N), each exactly once, from any thread, as soon as the force on the range is
+/// final and no thread reads the positions of the range again in this evaluation (done moves
+/// them to the next stage and zeroes their force). The integrator places a barrier after each
+/// evaluation. The per-node order of additions must not depend on the team size.
+///
+/// One classical RK4 step of size h with such a kernel, in one parallel region of `team`
+/// threads; same arithmetic as rk4_step.
+template <class TeamForce>
+void rk4_step_team(NodeSet& n, Workspace& w, double h, const Settings& s, int team,
+                   TeamForce&& force) {
+  if (s.internal_damping > 0) {
+    // rigid_velocity reads the velocities as save_state leaves them (fixed nodes at rest).
+    for (std::size_t i = 0; i < n.size(); ++i)
+      if (n.fixed[i]) n.vx[i] = n.vy[i] = n.vz[i] = 0.0;
+    detail::rigid_velocity(n, w, s.internal_damping);
+    detail::rk4_team_stages<true>(n, w, h, s, team, force);
+  } else {
+    detail::rk4_team_stages<false>(n, w, h, s, team, force);
+  }
+  w.forces_zero = true;
+  w.verlet_force_valid = false;
 }
 
 /// One velocity-Verlet (kick-drift-kick) step of size h. Reuses the internal force of the
@@ -324,6 +428,7 @@ void verlet_step(NodeSet& n, Workspace& w, double h, const Settings& s, Force&& 
   const bool cached = w.verlet_force_valid && std::memcmp(w.x0.data(), n.x.data(), bytes) == 0 &&
                       std::memcmp(w.y0.data(), n.y.data(), bytes) == 0 &&
                       std::memcmp(w.z0.data(), n.z.data(), bytes) == 0;
+  w.forces_zero = false;
   if (!cached) force(n.x.data(), n.y.data(), n.z.data(), w.fx.data(), w.fy.data(), w.fz.data());
   if (s.internal_damping > 0) detail::rigid_velocity(n, w, s.internal_damping);
   const double inv_m = 1.0 / s.mass, g = s.damping + s.internal_damping, hh = 0.5 * h;
@@ -374,6 +479,20 @@ void advance(NodeSet& n, Workspace& w, double dt, const Settings& s, Force&& for
   for (int k = 0; k < s.substeps; ++k) {
     if (s.method == Method::RK4)
       rk4_step(n, w, h, s, force);
+    else
+      verlet_step(n, w, h, s, force);
+  }
+}
+
+/// The same with a team force kernel for RK4 (rk4_step_team, `team` threads) and an
+/// overwriting one for Verlet.
+template <class TeamForce, class Force>
+void advance(NodeSet& n, Workspace& w, double dt, const Settings& s, int team,
+             TeamForce&& team_force, Force&& force) {
+  const double h = dt / s.substeps;
+  for (int k = 0; k < s.substeps; ++k) {
+    if (s.method == Method::RK4)
+      rk4_step_team(n, w, h, s, team, team_force);
     else
       verlet_step(n, w, h, s, force);
   }

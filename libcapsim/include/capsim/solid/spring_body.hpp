@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <fmt/format.h>
 #include <string>
 
@@ -29,15 +30,22 @@ public:
                            key.substr(0, key.rfind('.')));
   }
   /// One fluid step with the external forces held fixed; springs re-evaluated at every stage.
+  /// RK4 runs each sub-step in one parallel region with the team kernel
+  /// (internal_forces_team); bodies under kMinTeamNodes nodes run it on one thread.
   void advance(const StepInfo& step) override {
     Settings s = integrator_settings();
     s.threads = std::max(1, step.threads);
     const int threads = s.threads;
-    solid::advance(nodes_, work_, step.dt, s,
-                   [this, threads](const double* x, const double* y, const double* z, double* fx,
-                                   double* fy,
-                                   double* fz) { internal_forces(x, y, z, fx, fy, fz, threads); });
+    const int team = nodes_.size() >= kMinTeamNodes ? threads : 1;
+    solid::advance(
+        nodes_, work_, step.dt, s, team,
+        [this](const double* x, const double* y, const double* z, double* fx, double* fy,
+               double* fz, RangeDone done) { internal_forces_team(x, y, z, fx, fy, fz, done); },
+        [this, threads](const double* x, const double* y, const double* z, double* fx, double* fy,
+                        double* fz) { internal_forces(x, y, z, fx, fy, fz, threads); });
   }
+  /// Smallest body whose RK4 step is shared out over the threads.
+  static constexpr std::size_t kMinTeamNodes = 1024;
   /// After a checkpoint restore: the Verlet force cache refers to the old positions.
   void on_state_loaded() override { work_.verlet_force_valid = false; }
 
@@ -50,6 +58,18 @@ public:
   /// Internal (spring) force at arbitrary positions; overwrites f.
   virtual void internal_forces(const double* x, const double* y, const double* z, double* fx,
                                double* fy, double* fz, int threads = 1) const = 0;
+  /// The same as a team kernel of rk4_step_team (integrator.hpp: called by every thread of the
+  /// step's parallel region, f zero on entry, adds F_int, reports finished node ranges through
+  /// `done`). This default evaluates internal_forces on one thread of the team, then hands
+  /// every thread its share of the nodes.
+  virtual void internal_forces_team(const double* x, const double* y, const double* z, double* fx,
+                                    double* fy, double* fz, RangeDone done) const {
+#pragma omp single
+    internal_forces(x, y, z, fx, fy, fz, 1);
+    const auto n = static_cast<std::ptrdiff_t>(nodes_.size());
+    const std::ptrdiff_t t = omp_get_thread_num(), nt = omp_get_num_threads();
+    done(n * t / nt, n * (t + 1) / nt);
+  }
 
 protected:
   virtual const Settings& integrator_settings() const = 0;
@@ -88,7 +108,9 @@ protected:
     else
       r.ok(key, st.omega_h, meaning);
   }
-  std::size_t integrator_memory_bytes() const { return work_.memory_bytes(); }
+  std::size_t integrator_memory_bytes() const {
+    return work_.memory_bytes();
+  }
 
 private:
   void estimate_omegas(double gershgorin) {

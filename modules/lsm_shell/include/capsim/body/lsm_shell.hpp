@@ -64,7 +64,10 @@ using solid::make_icosphere;
 
 /// A generic harmonic spring network stored both as a spring list (energy) and as a CSR
 /// adjacency (race-free gather of forces: every node sums its own springs, so threads never
-/// write the same node).
+/// write the same node). For the force pass the CSR is also kept transposed in blocks of
+/// kLanes consecutive nodes (slot s of every node of a block side by side, lists padded with
+/// zero-stiffness springs to the block's largest degree), so that one SIMD lane sums one
+/// node's springs in CSR order: the same additions in the same order as the scalar gather.
 class SpringNetwork {
 public:
   void clear(std::size_t nodes);
@@ -79,9 +82,14 @@ public:
   double rest(std::size_t s) const { return rest_[s]; }
   double stiffness(std::size_t s) const { return k_[s]; }
 
+  static constexpr int kLanes = 8;
   /// f = spring force at positions (x, y, z) (overwrites f).
   void forces(const double* x, const double* y, const double* z, double* fx, double* fy, double* fz,
               int threads) const;
+  /// The same, called by every thread of an enclosing OpenMP team (blocks shared out by an
+  /// `omp for`, which ends with the team's barrier).
+  void forces_team(const double* x, const double* y, const double* z, double* fx, double* fy,
+                   double* fz) const;
   double energy(const double* x, const double* y, const double* z) const;
   /// max_i sum_j 2 k_ij: an upper bound of the stiffness matrix's largest eigenvalue.
   double gershgorin() const;
@@ -93,6 +101,8 @@ private:
   std::vector<double> rest_, k_;
   std::vector<std::int32_t> offset_, nbr_;
   std::vector<double> nrest_, nk_;
+  std::vector<std::int32_t> block_offset_, block_nbr_; ///< blocked CSR: block b at offset[b]
+  std::vector<double> block_rest_, block_k_;
 };
 
 struct ShellParams {
@@ -138,6 +148,8 @@ public:
                        double* fz, int threads = 1) const override {
     net_.forces(x, y, z, fx, fy, fz, threads);
   }
+  void internal_forces_team(const double* x, const double* y, const double* z, double* fx,
+                            double* fy, double* fz, solid::RangeDone done) const override;
   /// Sets the integrator settings (method, sub-steps, damping) after construction.
   void set_integrator(const solid::Settings& s);
 

@@ -112,6 +112,10 @@ public:
   /// Internal force at arbitrary positions (overwrites f).
   void internal_forces(const double* x, const double* y, const double* z, double* fx, double* fy,
                        double* fz, int threads = 1) const override;
+  /// Team kernel of the RK4 step: the planes' two colours, each plane pair handed to the
+  /// stage update as soon as its force is final.
+  void internal_forces_team(const double* x, const double* y, const double* z, double* fx,
+                            double* fy, double* fz, solid::RangeDone done) const override;
   void set_integrator(const solid::Settings& s);
 
 private:
