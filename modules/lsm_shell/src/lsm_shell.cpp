@@ -60,7 +60,8 @@ void SpringNetwork::finalize() {
   }
   // Blocked transpose: block b holds nodes [b*W, b*W + W), slot q of lane l at
   // block_offset_[b] + q*W + l. A padding slot (past a node's degree, or a lane past the last
-  // node) is a zero-stiffness spring to a node at non-zero distance, so it adds +-0 to the sums.
+  // node) is a zero-stiffness spring to the node's first neighbour (another node for a node
+  // without springs), at non-zero distance, so it adds +-0 to the sums.
   constexpr int W = kLanes;
   const std::size_t blocks = (nodes_ + W - 1) / W;
   block_offset_.assign(blocks + 1, 0);
@@ -82,6 +83,10 @@ void SpringNetwork::finalize() {
       const std::int32_t n0 = offset_[node], n1 = offset_[node + 1];
       for (std::int32_t q = 0; q < deg; ++q) {
         const auto slot = std::size_t(block_offset_[b] + q * W + l);
+        if (n1 == n0) { // no springs: pad with another node
+          block_nbr_[slot] = std::int32_t((node + 1) % nodes_);
+          continue;
+        }
         const std::int32_t src = q < n1 - n0 ? n0 + q : n0; // padding: the first neighbour, k = 0
         block_nbr_[slot] = nbr_[std::size_t(src)];
         if (q < n1 - n0) {
