@@ -170,7 +170,7 @@ int run_solids_benchmark(const Registry& registry, const std::vector<std::string
   report.reps = o.reps;
   report.notes = {{"substrate_nodes", std::to_string(substrate[0]->nodes().size()), true},
                   {"shell_nodes", std::to_string(shell[0]->nodes().size()), true}};
-  report.targets = {{"rk4/total", 1.5}};
+  report.targets = {{"rk4/total", 1.0}};
   for (const int t : o.threads) {
     InPlaceCopy bound(ext.cells(), report.q, t);
     const StepInfo info{0, 1.0, t};
