@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Writes the mechanism-map sweep files of docs/reproduction.md, part 3:
-examples/paper/mechanism_fig3.yaml, mechanism_fig7.yaml and mechanism_onset.yaml.
+examples/paper/mechanism_fig3.yaml, mechanism_fig7.yaml, mechanism_onset.yaml and
+mechanism_arrest.yaml.
 
     python3 docs/reproduction/make_mechanism_sweeps.py     # from the repository root
 """
@@ -27,6 +28,9 @@ SWEEPS = {
     "onset": ("the onset scan: the Fig. 3 curve-1 point (shear 0.1 gamma_dot_0, E 0.061) at\n"
               "# k_off 0.5 / 0.05 / 0.005 gamma_dot_0 (k_off/gamma_dot 5 / 0.5 / 0.05)", 1,
              [(0.1, 0.061, k) for k in (0.5, 0.05, 0.005)]),
+    "arrest": ("bonds that never break: the Fig. 3 curve-1 point (shear 0.1 gamma_dot_0, E 0.061)\n"
+               "# with k_off 0, for 1e7 paper steps (5 times the paper's run), one seed", 1,
+               [(0.1, 0.061, 0.0)]),
 }
 
 HEAD = """# The mechanism map, {what}.
@@ -34,7 +38,7 @@ HEAD = """# The mechanism map, {what}.
 # binding to every substrate node: the paper as written; tether (bonds born unstressed); one
 # bond per node; both; Bell decisions every 4000 paper steps; the candidate-pair list renewed
 # every 4000 paper steps (frozen in between); every substrate node adhesive.
-# {seeds}, the demo box at s = 400 (rates x 400, 5000 steps for the paper's 2e6),
+# {seeds}, the demo box at s = 400 (rates x 400, step counts / 400),
 # the substrate damped (0.1) as in the Fig. 6 and 9 maps. Results: docs/reproduction.md, part 3.
 #   capsim sweep examples/paper/mechanism_{name}.yaml
 # Written by python3 docs/reproduction/make_mechanism_sweeps.py
@@ -62,6 +66,8 @@ def main():
     for name, (what, replicas, points) in SWEEPS.items():
         seeds = "Three seeds per point" if replicas == 3 else "One seed per point"
         text = HEAD.format(what=what, seeds=seeds, name=name, replicas=replicas)
+        if name == "arrest":  # 25,000 steps at s = 400
+            text = text.replace('"output.plots=false"]', '"output.plots=false",\n      "run.steps=10000000"]')
         for v in VARIANTS:
             for p in points:
                 text += ITEM.format(*p, *v)

@@ -4,7 +4,7 @@
 # binding to every substrate node: the paper as written; tether (bonds born unstressed); one
 # bond per node; both; Bell decisions every 4000 paper steps; the candidate-pair list renewed
 # every 4000 paper steps (frozen in between); every substrate node adhesive.
-# Three seeds per point, the demo box at s = 400 (rates x 400, 5000 steps for the paper's 2e6),
+# Three seeds per point, the demo box at s = 400 (rates x 400, step counts / 400),
 # the substrate damped (0.1) as in the Fig. 6 and 9 maps. Results: docs/reproduction.md, part 3.
 #   capsim sweep examples/paper/mechanism_fig3.yaml
 # Written by python3 docs/reproduction/make_mechanism_sweeps.py

@@ -482,13 +482,19 @@ TEST_CASE("the shipped sweep files of the paper's study load, and every point's 
   Registry reg;
   register_builtin_modules(reg);
   const std::string dir = std::string(CAPSIM_SOURCE_DIR) + "/examples/paper/";
-  const std::map<std::string, std::size_t> runs = {
-      {"demo_sweep.yaml", 3},      {"demo_fig3.yaml", 3},
-      {"demo_fig5.yaml", 4},       {"demo_fig5_replicas.yaml", 24},
-      {"demo_fig6.yaml", 16},      {"demo_fig7.yaml", 5},
-      {"demo_fig9.yaml", 12},      {"mechanism_fig3.yaml", 63},
-      {"mechanism_fig7.yaml", 63}, {"mechanism_onset.yaml", 21},
-      {"force_velocity.yaml", 12}, {"force_velocity_no_fluid.yaml", 12}};
+  const std::map<std::string, std::size_t> runs = {{"demo_sweep.yaml", 3},
+                                                   {"demo_fig3.yaml", 3},
+                                                   {"demo_fig5.yaml", 4},
+                                                   {"demo_fig5_replicas.yaml", 24},
+                                                   {"demo_fig6.yaml", 16},
+                                                   {"demo_fig7.yaml", 5},
+                                                   {"demo_fig9.yaml", 12},
+                                                   {"mechanism_fig3.yaml", 63},
+                                                   {"mechanism_fig7.yaml", 63},
+                                                   {"mechanism_onset.yaml", 21},
+                                                   {"mechanism_arrest.yaml", 7},
+                                                   {"force_velocity.yaml", 12},
+                                                   {"force_velocity_no_fluid.yaml", 12}};
   for (const auto& [file, n] : runs) {
     INFO(file);
     const io::Sweep sw = io::load_sweep_file(dir + file, reg);
