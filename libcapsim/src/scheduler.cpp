@@ -140,6 +140,14 @@ std::unique_ptr<System> build_system(const Scene& scene, const Registry& registr
     if (!ba || !bb)
       throw ConfigError(a.key_path + ".between", a.body_a + ", " + a.body_b,
                         "names of bodies in the scene", "", "unknown body");
+    if (sys->fluid) { // the adhesion sees the fluid's periodic images (x, y; z if periodic)
+      const GridExtent e = sys->fluid->extent();
+      PeriodicBox box;
+      box.length[0] = e.nx;
+      box.length[1] = e.ny;
+      box.length[2] = sys->fluid->periodic_z() ? e.nz : 0;
+      model->set_period(box);
+    }
     model->bind(*ba, *bb);
     sys->adhesion.push_back(std::move(model));
     sys->adhesion_names.push_back(a.name);

@@ -23,8 +23,10 @@ if(CAPSIM_BUILD_TESTS)
   # Unit tests: rate laws and probabilities, pair search, parameters, registration.
   # test_bell_kernels.cpp: the vectorised kernels (src/bell_kernels.hpp) against BellBond.
   # test_bell_options.cpp: the model options and the contact observables, by hand.
+  # test_bell_periodic.cpp: the periodic pair search and the model across periodic seams.
   capsim_add_test(test_adhesion_bell
     SOURCES tests/test_bell_unit.cpp tests/test_bell_kernels.cpp tests/test_bell_options.cpp
+            tests/test_bell_periodic.cpp
     LIBS capsim::adhesion_bell
     LABELS unit)
   target_include_directories(test_adhesion_bell PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

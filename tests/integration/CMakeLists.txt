@@ -3,6 +3,12 @@ if(TARGET capsim::lbm_d3q19 AND TARGET capsim::lsm_shell AND TARGET capsim::lsm_
    AND TARGET capsim::adhesion_bell)
   capsim_add_test(test_leave_out SOURCES test_leave_out.cpp LIBS capsim::capsim LABELS integration)
 endif()
+# Adhesion across the fluid box's periodic seams (the period passed by build_system).
+if(TARGET capsim::lbm_d3q19 AND TARGET capsim::lsm_shell AND TARGET capsim::lsm_substrate
+   AND TARGET capsim::coupling_bounce_back AND TARGET capsim::adhesion_bell)
+  capsim_add_test(test_periodic_adhesion SOURCES test_periodic_adhesion.cpp LIBS capsim::capsim
+    LABELS integration TIMEOUT 60)
+endif()
 if(TARGET capsim::lsm_shell AND TARGET capsim::lsm_substrate AND TARGET capsim::adhesion_bell)
   capsim_add_test(test_outputs SOURCES test_outputs.cpp LIBS capsim::capsim nlohmann_json::nlohmann_json LABELS integration)
   target_compile_definitions(test_outputs PRIVATE CAPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -230,9 +230,19 @@ void BellAdhesion::bind(ElasticBody& a, ElasticBody& b) {
     throw ConfigError(key_path_ + ".between", a.name(), "two different bodies", "",
                       "an adhesion joins a capsule and a substrate");
   const auto ia = a.adhesive_nodes();
-  const auto ib = b.adhesive_nodes();
   check_ids(a, ia, a_local_of_);
+  check_ids(b, b.adhesive_nodes(), b_local_of_);
+  const PeriodicBox& box = period();
+  for (int d = 0; d < 3; ++d)
+    if (box.periodic(d) && !(box.length[d] >= 2 * params_.r_cut()))
+      throw ConfigError(
+          key_path_ + ".r_cut_factor", fmt::format("{}", params_.r_cut_factor),
+          fmt::format("r_cut = r_cut_factor * l_eq <= {} (half the period)", 0.5 * box.length[d]),
+          "1", "the periodic box is too small for a unique minimum image");
+  // One copy of each site of B in a periodic box (pair_search.hpp: one_copy_per_site).
+  const std::vector<std::int32_t> ib = one_copy_per_site(b.nodes(), b.adhesive_nodes(), box);
   check_ids(b, ib, b_local_of_);
+  cells_.set_period(box);
   a_ = &a;
   b_ = &b;
   a_ids_.assign(ia.begin(), ia.end());
@@ -440,10 +450,14 @@ inline bell_kernels::PairArrays BellAdhesion::Scratch::pairs() {
   Scratch& scratch = ns.scratch;
   const double rc = params_.r_cut();
   std::size_t n = 0;
-  cells_.for_each_row(ns.px, ns.py, ns.pz, [&](std::size_t s0, std::size_t s1) {
-    if (n + (s1 - s0) + kLanes > scratch.capacity) scratch.reserve_pairs(n + (s1 - s0) + kLanes);
-    n = bell_kernels::scan_row(cells_, ns.px, ns.py, ns.pz, rc * rc, s0, s1, n, scratch.pairs());
-  });
+  // (qx, qy, qz): i in the image of the scanned cells, so the pairs' distance vectors are
+  // minimum images.
+  cells_.for_each_row(
+      ns.px, ns.py, ns.pz, [&](std::size_t s0, std::size_t s1, double qx, double qy, double qz) {
+        if (n + (s1 - s0) + kLanes > scratch.capacity)
+          scratch.reserve_pairs(n + (s1 - s0) + kLanes);
+        n = bell_kernels::scan_row(cells_, qx, qy, qz, rc * rc, s0, s1, n, scratch.pairs());
+      });
   ns.c.pairs += std::int64_t(n);
   ns.n = n;
   ns.n_pad = (n + kLanes - 1) / kLanes * kLanes;
@@ -534,8 +548,9 @@ inline bell_kernels::PairArrays BellAdhesion::Scratch::pairs() {
   for (std::size_t k = ns.k0; k < ns.k1; ++k) {
     const std::int32_t jb = bond_b_local_[k], j = bond_b_[k];
     if (slot[jb] == -2) continue;
-    const double dx = ns.px - bn.x[std::size_t(j)], dy = ns.py - bn.y[std::size_t(j)],
-                 dz = ns.pz - bn.z[std::size_t(j)];
+    double dx = ns.px - bn.x[std::size_t(j)], dy = ns.py - bn.y[std::size_t(j)],
+           dz = ns.pz - bn.z[std::size_t(j)];
+    minimum_image(period(), dx, dy, dz);
     const double r2 = dx * dx + dy * dy + dz * dz;
     if (!std::isfinite(r2)) {
       c.bad_a = ns.i;
@@ -800,9 +815,9 @@ void BellAdhesion::set_bonds(std::span<const std::int32_t> a_nodes,
                          : threshold(rng_rupture_, kInitialThresholdStep, a_nodes[k], b_nodes[k]);
     if (tether) { // given, or born now at the present length
       const auto i = std::size_t(a_nodes[k]), j = std::size_t(b_nodes[k]);
-      bond_l0_[p] = !rest_length.empty()
-                        ? rest_length[k]
-                        : std::hypot(an.x[i] - bn.x[j], an.y[i] - bn.y[j], an.z[i] - bn.z[j]);
+      double dx = an.x[i] - bn.x[j], dy = an.y[i] - bn.y[j], dz = an.z[i] - bn.z[j];
+      minimum_image(period(), dx, dy, dz);
+      bond_l0_[p] = !rest_length.empty() ? rest_length[k] : std::hypot(dx, dy, dz);
     }
   }
   rebuild_offsets();
@@ -937,11 +952,20 @@ void BellAdhesion::snapshot(EventTable& out) const {
   const NodeSet& an = a_->nodes();
   const NodeSet& bn = b_->nodes();
   const std::size_t nb = bond_a_.size();
+  const PeriodicBox& box = period();
+  // The substrate node's image next to the capsule node (itself without a period).
+  const auto anchor = [&](std::size_t i, std::size_t j, double& bx, double& by, double& bz) {
+    bx = image_of(an.x[i], bn.x[j], box.length[0]);
+    by = image_of(an.y[i], bn.y[j], box.length[1]);
+    bz = image_of(an.z[i], bn.z[j], box.length[2]);
+  };
   double cx = 0, cy = 0;
   for (std::size_t k = 0; k < nb; ++k) {
     const auto i = std::size_t(bond_a_[k]), j = std::size_t(bond_b_[k]);
-    cx += 0.5 * (an.x[i] + bn.x[j]);
-    cy += 0.5 * (an.y[i] + bn.y[j]);
+    double bx, by, bz;
+    anchor(i, j, bx, by, bz);
+    cx += 0.5 * (an.x[i] + bx);
+    cy += 0.5 * (an.y[i] + by);
   }
   if (nb > 0) {
     cx /= double(nb);
@@ -950,10 +974,11 @@ void BellAdhesion::snapshot(EventTable& out) const {
   out.rows.reserve(nb * out.columns.size());
   for (std::size_t k = 0; k < nb; ++k) {
     const auto i = std::size_t(bond_a_[k]), j = std::size_t(bond_b_[k]);
-    const double dx = 0.5 * (an.x[i] + bn.x[j]) - cx, dy = 0.5 * (an.y[i] + bn.y[j]) - cy;
-    const double len = std::sqrt((an.x[i] - bn.x[j]) * (an.x[i] - bn.x[j]) +
-                                 (an.y[i] - bn.y[j]) * (an.y[i] - bn.y[j]) +
-                                 (an.z[i] - bn.z[j]) * (an.z[i] - bn.z[j]));
+    double bx, by, bz;
+    anchor(i, j, bx, by, bz);
+    const double dx = 0.5 * (an.x[i] + bx) - cx, dy = 0.5 * (an.y[i] + by) - cy;
+    const double len = std::sqrt((an.x[i] - bx) * (an.x[i] - bx) + (an.y[i] - by) * (an.y[i] - by) +
+                                 (an.z[i] - bz) * (an.z[i] - bz));
     const double rest = rest_length(k); // (l_eq, or a tether's length at formation)
     const double log_kr_dt = physics_.log_k_off + physics_.s * (len - rest) + log_dt_; // eq. 4
     out.rows.insert(out.rows.end(),
@@ -968,12 +993,14 @@ BellContact BellAdhesion::contact() const {
   const NodeSet& an = a_->nodes();
   const NodeSet& bn = b_->nodes();
   const std::size_t nb = bond_a_.size();
-  // Contact centre: mean substrate anchor (each bond once).
+  const PeriodicBox& box = period();
+  // Contact centre: mean substrate anchor (each bond once), the anchor's image next to its
+  // capsule node (so that the centre follows the capsule across a periodic seam).
   for (std::size_t k = 0; k < nb; ++k) {
-    const auto j = std::size_t(bond_b_[k]);
-    m.cx += bn.x[j];
-    m.cy += bn.y[j];
-    m.cz += bn.z[j];
+    const auto i = std::size_t(bond_a_[k]), j = std::size_t(bond_b_[k]);
+    m.cx += image_of(an.x[i], bn.x[j], box.length[0]);
+    m.cy += image_of(an.y[i], bn.y[j], box.length[1]);
+    m.cz += image_of(an.z[i], bn.z[j], box.length[2]);
   }
   m.bonds = std::int64_t(nb);
   m.cx /= double(nb);
@@ -994,7 +1021,8 @@ BellContact BellAdhesion::contact() const {
   // Tension moment about +y through the centre, stretch of the rear and front bonds.
   for (std::size_t k = 0; k < nb; ++k) {
     const auto i = std::size_t(bond_a_[k]), j = std::size_t(bond_b_[k]);
-    const double dx = an.x[i] - bn.x[j], dy = an.y[i] - bn.y[j], dz = an.z[i] - bn.z[j];
+    double dx = an.x[i] - bn.x[j], dy = an.y[i] - bn.y[j], dz = an.z[i] - bn.z[j];
+    minimum_image(box, dx, dy, dz);
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz), ext = r - rest_length(k);
     const double g = r > 0 ? -params_.kappa * ext / r : 0.0; // spring force on i along d
     m.tension_moment += (an.z[i] - m.cz) * (g * dx) - (an.x[i] - m.cx) * (g * dz);

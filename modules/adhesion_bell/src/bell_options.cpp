@@ -239,6 +239,7 @@ void BellAdhesion::process_chunk_options(Chunk& c, std::size_t begin, std::size_
       dx = px - bn.x[std::size_t(j)];
       dy = py - bn.y[std::size_t(j)];
       dz = pz - bn.z[std::size_t(j)];
+      minimum_image(period(), dx, dy, dz);
       r2 = dx * dx + dy * dy + dz * dz;
       if (std::isfinite(r2)) return true;
       c.bad_a = i;

@@ -191,9 +191,10 @@ TEST_CASE("scan_row: the candidate pairs of a query are those of CellList::for_e
                  py = -2 + 13 * hash01(1001 + 3 * std::uint64_t(k)),
                  pz = -1 + 4 * hash01(1002 + 3 * std::uint64_t(k));
     std::size_t n = 0;
-    cells.for_each_row(px, py, pz, [&](std::size_t s0, std::size_t s1) {
-      n = bk::scan_row(cells, px, py, pz, rc * rc, s0, s1, n, p.view());
-    });
+    cells.for_each_row(px, py, pz,
+                       [&](std::size_t s0, std::size_t s1, double qx, double qy, double qz) {
+                         n = bk::scan_row(cells, qx, qy, qz, rc * rc, s0, s1, n, p.view());
+                       });
     std::vector<std::int32_t> want;
     std::vector<double> want_r2;
     cells.for_each_within(px, py, pz, [&](std::int32_t jb, double, double, double, double r2) {

@@ -74,8 +74,16 @@ void MorseAdhesion::bind(ElasticBody& a, ElasticBody& b) {
   }
   a_ = &a;
   b_ = &b;
+  const PeriodicBox& box = period();
+  for (int d = 0; d < 3; ++d)
+    if (box.periodic(d) && !(box.length[d] >= 2 * pot_.r_cut))
+      throw ConfigError(key_path_ + ".r_cut", fmt::format("{}", pot_.r_cut),
+                        fmt::format("<= {} (half the period)", 0.5 * box.length[d]), "dx",
+                        "the periodic box is too small for a unique minimum image");
   a_ids_.assign(a.adhesive_nodes().begin(), a.adhesive_nodes().end());
-  b_ids_.assign(b.adhesive_nodes().begin(), b.adhesive_nodes().end());
+  // One copy of each site of B in a periodic box; pairs in the minimum image.
+  b_ids_ = one_copy_per_site(b.nodes(), b.adhesive_nodes(), box);
+  cells_.set_period(box);
   chunks_.resize(chunk_count(a_ids_.size(), chunk_size));
 }
 

@@ -104,3 +104,81 @@ TEST_CASE("Morse: a single pair, registration, observables") {
   model->report(rep, Units::paper());
   CHECK_FALSE(rep.has_warnings());
 }
+
+namespace {
+PeriodicBox morse_box(double lx, double ly) {
+  PeriodicBox b;
+  b.length[0] = lx;
+  b.length[1] = ly;
+  return b;
+}
+struct MorseRun {
+  std::vector<double> fa, fb;
+  double energy = 0, pairs = 0;
+};
+// One step of the default Morse model between a few capsule nodes at (x, y) + offsets and a
+// substrate of nx x ny nodes spaced 1 dx from -0.5, in `box`.
+MorseRun morse_step(double x, double y, int nx, int ny, const PeriodicBox& box) {
+  MorseAdhesion model{MorseParams{}};
+  PointBody a("capsule"), b("substrate");
+  for (int k = 0; k < 5; ++k)
+    a.add(x + 0.7 * k, y - 0.4 * k, 2.3 + 0.2 * k);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      b.add(-0.5 + i, -0.5 + j, 0.0);
+  model.set_period(box);
+  model.bind(a, b);
+  const StepInfo step{0, 1.0, 1};
+  model.compute_forces(step);
+  MorseRun out;
+  for (std::size_t i = 0; i < a.nodes().size(); ++i)
+    out.fa.insert(out.fa.end(), {a.nodes().fx[i], a.nodes().fy[i], a.nodes().fz[i]});
+  for (std::size_t i = 0; i < b.nodes().size(); ++i)
+    out.fb.insert(out.fb.end(), {b.nodes().fx[i], b.nodes().fy[i], b.nodes().fz[i]});
+  out.energy = model.energy();
+  Observables obs;
+  model.observe(obs);
+  out.pairs = obs.values().at(0);
+  return out;
+}
+} // namespace
+
+TEST_CASE("Morse in a periodic box: a pair across the seam, one period away, each site once") {
+  // A pair across the x seam of a 50-wide box: the minimum image (dx = -0.5) acts.
+  {
+    MorseAdhesion model{MorseParams{}};
+    PointBody a("capsule"), b("substrate");
+    a.add(49.8, 5.0, 2.5);
+    b.add(0.3, 5.0, 0.0);
+    model.set_period(morse_box(50, 32));
+    model.bind(a, b);
+    model.compute_forces(StepInfo{0, 1.0, 1});
+    const double dx = -0.5, dz = 2.5, r = std::hypot(dx, dz);
+    const MorsePotential pot{MorseParams{}};
+    CHECK(pot.force(r) < 0); // attractive: the capsule node is pulled towards +x, over the seam
+    CHECK(a.nodes().fx[0] == Approx(pot.force(r) * dx / r).epsilon(1e-12));
+    CHECK(a.nodes().fx[0] > 0);
+    CHECK(b.nodes().fx[0] == Approx(-pot.force(r) * dx / r).epsilon(1e-12));
+    CHECK(model.energy() == Approx(pot.energy(r)).epsilon(1e-12));
+  }
+  // 52 x 34 substrate nodes over a 50 x 32 period.
+  const PeriodicBox box = morse_box(50, 32);
+  const MorseRun interior = morse_step(21.1, 16.2, 52, 34, box);
+  REQUIRE(interior.pairs > 30);
+  for (const auto& [x, y] : {std::pair{48.1, 16.2}, std::pair{71.1, 16.2}, std::pair{-0.9, 0.2},
+                             std::pair{46.1, -15.8}}) {
+    INFO("capsule at " << x << ", " << y);
+    CHECK(morse_step(x, y, 52, 34, box).pairs == interior.pairs); // each site once
+  }
+  // One period away: the same forces and energy.
+  const MorseRun seam = morse_step(48.1, 31.2, 52, 34, box);
+  const MorseRun moved = morse_step(48.1 + 50, 31.2 - 32, 52, 34, box);
+  CHECK(moved.pairs == seam.pairs);
+  CHECK(moved.energy == Approx(seam.energy).epsilon(1e-10));
+  for (std::size_t k = 0; k < seam.fa.size(); ++k)
+    CHECK(moved.fa[k] == Approx(seam.fa[k]).margin(1e-16));
+  for (std::size_t k = 0; k < seam.fb.size(); ++k)
+    CHECK(moved.fb[k] == Approx(seam.fb[k]).margin(1e-16));
+  // Without a period: plain distances, the substrate's free edge.
+  CHECK(morse_step(49.1, 16.2, 52, 34, PeriodicBox{}).pairs < interior.pairs);
+}

@@ -6,6 +6,11 @@
 // change (Bell bonds forming or breaking) without applying it; apply_topology() at the end of
 // the step commits the decisions, so no phase ever sees a half-updated bond list.
 // Models stateless in topology (Morse) implement apply_topology() as a no-op.
+//
+// Periodic images: the scheduler passes the fluid's periodic box to set_period() before
+// bind(). A model measures every pair in the minimum image along the periodic axes and keeps
+// one copy of each site of body B (adhesion_common's pair_search.hpp implements both). Without
+// a fluid nothing is periodic and distances are plain.
 #pragma once
 
 #include <capsim/interfaces/common.hpp>
@@ -28,12 +33,25 @@ struct EventTable {
   void clear() { rows.clear(); }
 };
 
+/// Periods of the box along x, y, z [dx]; 0: not periodic along that axis. The fluid's
+/// lattice gives them: (nx, ny) along x and y, and nz along z when Fluid::periodic_z().
+struct PeriodicBox {
+  double length[3] = {0, 0, 0};
+  bool periodic(int axis) const { return length[axis] > 0; }
+  bool any() const { return periodic(0) || periodic(1) || periodic(2); }
+};
+
 class Adhesion {
 public:
   virtual ~Adhesion() = default;
   virtual std::string_view model() const = 0;
 
-  /// Called once when the scene is built, before any step.
+  /// The periodic box the bodies live in; call before bind() (bind reads it). Not calling it
+  /// (or a box with every length 0) means plain distances.
+  void set_period(const PeriodicBox& box) { period_ = box; }
+  const PeriodicBox& period() const { return period_; }
+
+  /// Called once when the scene is built, before any step (after set_period).
   virtual void bind(ElasticBody& a, ElasticBody& b) = 0;
   /// Adds forces to a.nodes().f* and b.nodes().f*; decides pending topology changes.
   virtual void compute_forces(const StepInfo& step) = 0;
@@ -65,6 +83,9 @@ public:
   /// be stepped (the driver stops). The default of both throws CheckpointError naming the
   /// model: a module that cannot checkpoint says so instead of losing state silently.
   virtual void load_state(StateReader& in);
+
+private:
+  PeriodicBox period_;
 };
 
 } // namespace capsim

@@ -17,12 +17,24 @@
 //    truncated at r_cut with the energy shifted so that U_s(r_cut) = 0 (energy continuous;
 //    the force jumps from (u_s/l_s) exp(-r_cut/l_s) to 0 at r_cut).
 //
-// No periodic images: the paper's substrate (72x42 nodes) is wider than the periodic fluid box
-// (70x40) and has free edges, so adhesion works with plain distances.
+//  - Periodic images (PeriodicBox, from Adhesion::period()): along a periodic axis of period
+//    L the CellList bins body B's nodes by their wrapped coordinate x - L floor(x / L), its
+//    cells tile [0, L) exactly and a query scans them with wrap-around; the callbacks get the
+//    query point shifted into the scanned image, so p' - x_j is the minimum-image displacement
+//    (exact when L >= 2 cut-off: then at most one image of a node lies within the cut-off;
+//    build() throws Error otherwise). minimum_image() and image_of() give the same image for a
+//    pair found otherwise (a bond). one_copy_per_site() keeps one copy of each site of a body
+//    wider than the period (the paper's substrate, 72x42 nodes over the 70x40 box, repeats its
+//    edge rows): along each periodic axis the nodes whose coordinate at bind lies in
+//    [c_min, c_min + L - 1e-9 dx). The other nodes keep their elasticity but no adhesion.
+//    Without a period (every length 0) nothing is wrapped and distances are plain, bit for bit
+//    as the non-periodic code.
 //
 // Buffers only grow (std::vector::clear keeps capacity): after the first steps no allocation.
 #pragma once
 
+#include <capsim/core/error.hpp>
+#include <capsim/interfaces/adhesion.hpp>
 #include <capsim/interfaces/elastic_body.hpp>
 
 #include <algorithm>
@@ -32,6 +44,7 @@
 #include <exception>
 #include <limits>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <omp.h>
@@ -104,6 +117,46 @@ inline void cell_ids(const double* nx, const double* ny, const double* nz, const
 }
 } // namespace detail
 
+/// The image of coordinate xb (body B) nearest to xa along an axis of period L (0: xb itself):
+/// xb + L round((xa - xb) / L). Exactly xb when |xa - xb| < L/2.
+inline double image_of(double xa, double xb, double L) {
+  return L > 0 ? xb + L * std::nearbyint((xa - xb) / L) : xb;
+}
+
+/// The minimum image of a displacement d along an axis of period L (0: d itself):
+/// d - L round(d / L). Exactly d when |d| < L/2.
+inline double minimum_image(double d, double L) {
+  return L > 0 ? d - L * std::nearbyint(d / L) : d;
+}
+
+/// Minimum image of (dx, dy, dz) in `box`, in place.
+inline void minimum_image(const PeriodicBox& box, double& dx, double& dy, double& dz) {
+  dx = minimum_image(dx, box.length[0]);
+  dy = minimum_image(dy, box.length[1]);
+  dz = minimum_image(dz, box.length[2]);
+}
+
+/// Sites of one body wider than the period repeat (a node and its image one period away):
+/// returns the ids whose coordinate lies in [c_min, c_min + L - tol) along every periodic axis
+/// of `box`, c_min the smallest coordinate of `ids` along it, tol = 1e-9 dx (nodes on a lattice
+/// exactly one period apart are the same site; the lower one is kept). Order is kept.
+inline std::vector<std::int32_t>
+one_copy_per_site(const NodeSet& nodes, std::span<const std::int32_t> ids, const PeriodicBox& box) {
+  constexpr double tol = 1e-9;
+  std::vector<std::int32_t> out(ids.begin(), ids.end());
+  const std::vector<double>* coord[3] = {&nodes.x, &nodes.y, &nodes.z};
+  for (int d = 0; d < 3; ++d) {
+    if (!box.periodic(d) || out.empty()) continue;
+    const std::vector<double>& c = *coord[d];
+    double lo = std::numeric_limits<double>::infinity();
+    for (std::int32_t i : out)
+      lo = std::min(lo, c[std::size_t(i)]);
+    const double end = lo + box.length[d] - tol;
+    std::erase_if(out, [&](std::int32_t i) { return !(c[std::size_t(i)] < end); });
+  }
+  return out;
+}
+
 /// Uniform-grid cell list over a subset (`ids`) of a NodeSet's nodes.
 class CellList {
 public:
@@ -111,6 +164,13 @@ public:
   /// `subdivisions` along every axis with more than one cell; a query scans `subdivisions`
   /// cells on either side. Returns -1, or the local index of the first node with a non-finite
   /// coordinate (nothing is binned then).
+  /// The periodic box used by the next build() and by the queries (default: none).
+  void set_period(const PeriodicBox& box) {
+    period_ = box;
+    sorted_ = false;
+  }
+  const PeriodicBox& period() const { return period_; }
+
   std::int64_t build(const NodeSet& nodes, std::span<const std::int32_t> ids, double cutoff,
                      int subdivisions = 1) {
     const std::size_t n = ids.size();
@@ -139,6 +199,12 @@ public:
       clear_cells();
       return -1;
     }
+    for (int d = 0; d < 3; ++d)
+      if (period_.periodic(d) && !(period_.length[d] >= 2 * cutoff))
+        throw Error("adhesion pair search: period " + std::to_string(period_.length[d]) +
+                    " dx along axis " + std::to_string(d) + " is shorter than twice the cut-off " +
+                    std::to_string(cutoff) + " dx (the minimum image would not be unique)");
+    if (period_.any()) wrap_coordinates(nodes, ids, lo, hi);
     // Cell counts: floor(extent / (cutoff / reach)) per axis, capped so that the grid never
     // has many more cells than nodes (a sparse cloud spread over a large region).
     double edge = cutoff / reach_;
@@ -151,6 +217,7 @@ public:
       edge *= 1.5;
     }
     for (int d = 0; d < 3; ++d) {
+      // A periodic axis: cells tile [0, L) (wrapped coordinates, lo = 0, hi = L).
       origin_[d] = lo[d];
       const double len = hi[d] - lo[d];
       dim_[d] = static_cast<int>(std::max(1.0, std::floor(len / edge)));
@@ -159,7 +226,11 @@ public:
     }
     const std::size_t ncell = std::size_t(dim_[0]) * std::size_t(dim_[1]) * std::size_t(dim_[2]);
     cell_new_.resize(n);
-    if (contiguous)
+    if (period_.any()) {
+      const std::int32_t* const seq = seq_.data(); // 0, 1, ..., n-1: wrapped copies in order
+      detail::cell_ids<true>(wx_.data(), wy_.data(), wz_.data(), seq, n, origin_, inv_, dim_,
+                             cell_new_.data());
+    } else if (contiguous)
       detail::cell_ids<true>(nx, ny, nz, id, n, origin_, inv_, dim_, cell_new_.data());
     else
       detail::cell_ids<false>(nx, ny, nz, id, n, origin_, inv_, dim_, cell_new_.data());
@@ -191,6 +262,16 @@ public:
     double* __restrict xs = xs_.data();
     double* __restrict ys = ys_.data();
     double* __restrict zs = zs_.data();
+    if (period_.any()) {
+      for (std::size_t s = 0; s < n; ++s) {
+        const auto l = std::size_t(loc[s]);
+        nd[s] = id[l];
+        xs[s] = wx_[l];
+        ys[s] = wy_[l];
+        zs[s] = wz_[l];
+      }
+      return -1;
+    }
     for (std::size_t s = 0; s < n; ++s) {
       const auto i = static_cast<std::size_t>(id[std::size_t(loc[s])]);
       nd[s] = static_cast<std::int32_t>(i);
@@ -202,41 +283,64 @@ public:
   }
 
   /// Calls f(j, dx, dy, dz, r2) for every binned node j (local index) with r2 < cutoff^2,
-  /// where (dx, dy, dz) = p - x_j. Visit order depends only on the binned positions.
+  /// where (dx, dy, dz) = p - x_j (the minimum image in a periodic box). Visit order depends
+  /// only on the binned positions.
   template <class F>
   void for_each_within(double px, double py, double pz, F&& f) const {
     const double rc2 = cutoff_ * cutoff_;
-    for_each_row(px, py, pz, [&](std::size_t s0, std::size_t s1) {
+    for_each_row(px, py, pz, [&](std::size_t s0, std::size_t s1, double qx, double qy, double qz) {
       for (std::size_t s = s0; s < s1; ++s) {
-        const double dx = px - xs_[s], dy = py - ys_[s], dz = pz - zs_[s];
+        const double dx = qx - xs_[s], dy = qy - ys_[s], dz = qz - zs_[s];
         const double r2 = dx * dx + dy * dy + dz * dz;
         if (r2 < rc2) f(local_[s], dx, dy, dz, r2);
       }
     });
   }
 
-  /// Calls f(s0, s1) for the ranges [s0, s1) of cell-order slots that for_each_within() scans
-  /// around p, in the same order (one range per (y, z) row of at most 2m+1 cells). A caller with
-  /// its own (e.g. vectorised) distance test reads the slots through xs(), ys(), zs(), local().
+  /// Calls f(s0, s1, qx, qy, qz) for the ranges [s0, s1) of cell-order slots that
+  /// for_each_within() scans around p, in the same order (one range per (y, z) row of at most
+  /// 2m+1 cells; a row that wraps around a periodic x is cut in two). (qx, qy, qz) is p in the
+  /// image of the range: q - x_s is the displacement to use (p itself without a period, or
+  /// while p and the range lie in the same image). A caller with its own (e.g. vectorised)
+  /// distance test reads the slots through xs(), ys(), zs(), local().
   template <class F>
   void for_each_row(double px, double py, double pz, F&& f) const {
     if (start_.size() < 2) return;
     int lo[3], hi[3];
-    const double p[3] = {px, py, pz};
+    double q[3] = {px, py, pz};
     for (int d = 0; d < 3; ++d) {
-      const int c = query_coord(p[d], d);
+      if (period_.periodic(d)) { // wrapped query, cells c - m .. c + m taken modulo dim
+        const double L = period_.length[d];
+        q[d] -= L * std::floor(q[d] / L);
+        const int c = std::clamp(static_cast<int>(q[d] * inv_[d]), 0, dim_[d] - 1);
+        lo[d] = c - reach_;
+        hi[d] = c + reach_;
+        continue;
+      }
+      const int c = query_coord(q[d], d);
       lo[d] = std::max(0, c - reach_);
       hi[d] = std::min(dim_[d] - 1, c + reach_);
       if (lo[d] > hi[d]) return;
     }
-    for (int cz = lo[2]; cz <= hi[2]; ++cz)
-      for (int cy = lo[1]; cy <= hi[1]; ++cy) {
-        // Cells along x are contiguous: one range per (y, z) row.
-        const std::size_t c0 = flat(lo[0], cy, cz), c1 = flat(hi[0], cy, cz);
-        const auto s0 = static_cast<std::size_t>(start_[c0]);
-        const auto s1 = static_cast<std::size_t>(start_[c1 + 1]);
-        if (s1 > s0) f(s0, s1);
+    for (int uz = lo[2]; uz <= hi[2]; ++uz) {
+      int cz;
+      const double qz = q[2] - image(2, uz, cz);
+      for (int uy = lo[1]; uy <= hi[1]; ++uy) {
+        int cy;
+        const double qy = q[1] - image(1, uy, cy);
+        // Cells along x are contiguous: one range per (y, z) row and image.
+        for (int ux = lo[0]; ux <= hi[0];) {
+          int cx0;
+          const double qx = q[0] - image(0, ux, cx0);
+          const int run = std::min(hi[0] - ux, dim_[0] - 1 - cx0); // cells after cx0 in the image
+          const std::size_t c0 = flat(cx0, cy, cz), c1 = flat(cx0 + run, cy, cz);
+          const auto s0 = static_cast<std::size_t>(start_[c0]);
+          const auto s1 = static_cast<std::size_t>(start_[c1 + 1]);
+          if (s1 > s0) f(s0, s1, qx, qy, qz);
+          ux += run + 1;
+        }
       }
+    }
   }
 
   /// Binned coordinates, local indices and node ids (ids[local]) in cell order (slot s),
@@ -251,12 +355,55 @@ public:
   std::size_t cell_count() const { return start_.empty() ? 0 : start_.size() - 1; }
   std::size_t memory_bytes() const {
     return (start_.capacity() + fill_.capacity() + cell_of_.capacity() + cell_new_.capacity() +
-            local_.capacity() + node_.capacity()) *
+            local_.capacity() + node_.capacity() + seq_.capacity()) *
                sizeof(std::int32_t) +
-           (xs_.capacity() + ys_.capacity() + zs_.capacity()) * sizeof(double);
+           (xs_.capacity() + ys_.capacity() + zs_.capacity() + wx_.capacity() + wy_.capacity() +
+            wz_.capacity()) *
+               sizeof(double);
   }
 
 private:
+  // Cell index u along axis d of the scan (unwrapped on a periodic axis) -> the cell (u modulo
+  // dim) and the shift of its image (floor(u / dim) L, subtracted from the query point).
+  double image(int d, int u, int& cell) const {
+    if (!period_.periodic(d)) {
+      cell = u;
+      return 0.0;
+    }
+    const int k = (u >= 0 ? u : u - dim_[d] + 1) / dim_[d]; // floor(u / dim)
+    cell = u - k * dim_[d];
+    return k * period_.length[d];
+  }
+  // Wrapped coordinates of the nodes (local order) into wx_, wy_, wz_; lo/hi of a periodic
+  // axis become 0 and L.
+  void wrap_coordinates(const NodeSet& nodes, std::span<const std::int32_t> ids, double lo[3],
+                        double hi[3]) {
+    const std::size_t n = ids.size();
+    wx_.resize(n);
+    wy_.resize(n);
+    wz_.resize(n);
+    seq_.resize(n);
+    const std::vector<double>* src[3] = {&nodes.x, &nodes.y, &nodes.z};
+    std::vector<double>* dst[3] = {&wx_, &wy_, &wz_};
+    for (int d = 0; d < 3; ++d) {
+      const double* const x = src[d]->data();
+      double* const w = dst[d]->data();
+      const double L = period_.length[d];
+      if (!period_.periodic(d)) {
+        for (std::size_t j = 0; j < n; ++j)
+          w[j] = x[std::size_t(ids[j])];
+        continue;
+      }
+      for (std::size_t j = 0; j < n; ++j) {
+        const double v = x[std::size_t(ids[j])];
+        w[j] = v - L * std::floor(v / L); // in [0, L] (L itself only by rounding)
+      }
+      lo[d] = 0;
+      hi[d] = L;
+    }
+    for (std::size_t j = 0; j < n; ++j)
+      seq_[j] = static_cast<std::int32_t>(j);
+  }
   void clear_cells() {
     sorted_ = false;
     start_.clear();
@@ -283,6 +430,9 @@ private:
   bool sorted_ = false; // start_, local_ hold the counting sort of cell_of_
   std::vector<std::int32_t> start_, fill_, cell_of_, cell_new_, local_, node_;
   std::vector<double> xs_, ys_, zs_;
+  PeriodicBox period_;
+  std::vector<double> wx_, wy_, wz_; // wrapped coordinates, local order (periodic box only)
+  std::vector<std::int32_t> seq_;    // 0 .. n-1 (periodic box only)
 };
 
 /// Number of chunks of size `chunk` that cover [0, n).
