@@ -301,3 +301,37 @@ TEST_CASE("bell: a period shorter than 2 r_cut is rejected at bind") {
   s.bell.set_period(box_of(50, 7.5));
   CHECK_THROWS_AS(s.bell.bind(s.a, s.b), ConfigError);
 }
+
+TEST_CASE("bell in a periodic box: 1 and 3 threads give the same bonds and forces, bit for bit") {
+  for (const bool options : {false, true}) {
+    const auto run = [&](int threads) {
+      BellParams p{};
+      p.k_on = 0.05;
+      if (options) p.bond_reference = BondReference::tether;
+      Scene s(p);
+      add_layer(s.b, 22, 12, -0.5, 0.0);
+      for (int k = 0; k < 6; ++k) // caps on the seams and in the interior: many chunks
+        add_cap(s.a, 19.6 - 3.3 * k, 9.7 - 1.7 * k, 2.0);
+      s.bind(box_of(20, 10));
+      std::vector<double> out;
+      for (int t = 0; t < 8; ++t) {
+        s.a.nodes().clear_forces();
+        s.b.nodes().clear_forces();
+        const StepInfo info{t, 1.0, threads};
+        s.bell.compute_forces(info);
+        s.bell.apply_topology(info);
+      }
+      for (const NodeSet* n : {&s.a.nodes(), &s.b.nodes()})
+        for (std::size_t i = 0; i < n->size(); ++i)
+          out.insert(out.end(), {n->fx[i], n->fy[i], n->fz[i]});
+      out.push_back(s.bell.energy());
+      for (std::size_t k = 0; k < s.bell.bond_count(); ++k)
+        out.insert(out.end(), {double(s.bell.bond_nodes_a()[k]), double(s.bell.bond_nodes_b()[k]),
+                               s.bell.bond_hazard_left()[k]});
+      return out;
+    };
+    const std::vector<double> one = run(1);
+    CHECK(one.size() > 600);
+    CHECK(run(3) == one);
+  }
+}
