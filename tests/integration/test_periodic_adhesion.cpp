@@ -18,15 +18,6 @@
 using namespace capsim;
 
 namespace {
-const Registry& registry() {
-  static const Registry r = [] {
-    Registry x;
-    register_builtin_modules(x);
-    return x;
-  }();
-  return r;
-}
-
 // A 16 x 14 box and an 18 x 16 substrate from -0.5 (two rows of images along x and y).
 std::string scene(bool with_fluid) {
   std::string s = R"(
@@ -51,7 +42,9 @@ struct Rolled {
 };
 
 Rolled roll(bool with_fluid, int shifts, double dy) {
-  auto sys = build_system(load_scene_string(scene(with_fluid), registry()), registry(), Log{});
+  Registry reg;
+  register_builtin_modules(reg);
+  auto sys = build_system(load_scene_string(scene(with_fluid), reg), reg, Log{});
   auto* bell = dynamic_cast<adhesion::BellAdhesion*>(sys->adhesion.at(0).get());
   REQUIRE(bell);
   NodeSet& cap = sys->body("capsule")->nodes();

@@ -58,12 +58,12 @@ struct Scene {
     bell.set_period(box);
     bell.bind(a, b);
   }
-  void step(std::int64_t s) {
-    a.nodes().clear_forces();
-    b.nodes().clear_forces();
-    const StepInfo info{s, 1.0, 1};
-    bell.compute_forces(info);
-    bell.apply_topology(info);
+  // One step on `threads` threads, the forces cleared first.
+  void step(std::int64_t s, int threads = 1) {
+    for (PointBody* body : {&a, &b})
+      body->nodes().clear_forces();
+    bell.compute_forces(StepInfo{s, 1.0, threads});
+    bell.apply_topology(StepInfo{s, 1.0, threads});
   }
 };
 
@@ -99,19 +99,25 @@ TEST_CASE("periodic cell list: minimum-image pairs, each once, against all pairs
         const auto ids = b.adhesive_nodes();
         REQUIRE(cells.build(b.nodes(), ids, rc, sub) == -1);
         for (const auto& q : queries) {
-          std::set<int> found, expected;
+          struct Hit {
+            std::int32_t j;
+            double d[3], r2;
+          };
+          std::vector<Hit> hits;
           cells.for_each_within(q[0], q[1], q[2],
                                 [&](std::int32_t j, double dx, double dy, double dz, double r2) {
-                                  const auto i = std::size_t(ids[std::size_t(j)]);
-                                  double ex = q[0] - b.nodes().x[i], ey = q[1] - b.nodes().y[i],
-                                         ez = q[2] - b.nodes().z[i];
-                                  minimum_image(box, ex, ey, ez);
-                                  CHECK(dx == Approx(ex).margin(1e-12));
-                                  CHECK(dy == Approx(ey).margin(1e-12));
-                                  CHECK(dz == Approx(ez).margin(1e-12));
-                                  CHECK(r2 == dx * dx + dy * dy + dz * dz);
-                                  CHECK(found.insert(j).second); // each node once
+                                  hits.push_back({j, {dx, dy, dz}, r2});
                                 });
+          std::set<int> found, expected;
+          for (const Hit& h : hits) {
+            CHECK(found.insert(h.j).second); // each node once
+            const auto i = std::size_t(ids[std::size_t(h.j)]);
+            double e[3] = {q[0] - b.nodes().x[i], q[1] - b.nodes().y[i], q[2] - b.nodes().z[i]};
+            minimum_image(box, e[0], e[1], e[2]);
+            for (int d = 0; d < 3; ++d)
+              CHECK(h.d[d] == Approx(e[d]).margin(1e-12)); // the minimum image
+            CHECK(h.r2 == h.d[0] * h.d[0] + h.d[1] * h.d[1] + h.d[2] * h.d[2]);
+          }
           for (std::size_t j = 0; j < ids.size(); ++j) {
             const auto i = std::size_t(ids[j]);
             // Every image within two periods, independently of minimum_image().
@@ -314,13 +320,8 @@ TEST_CASE("bell in a periodic box: 1 and 3 threads give the same bonds and force
         add_cap(s.a, 19.6 - 3.3 * k, 9.7 - 1.7 * k, 2.0);
       s.bind(box_of(20, 10));
       std::vector<double> out;
-      for (int t = 0; t < 8; ++t) {
-        s.a.nodes().clear_forces();
-        s.b.nodes().clear_forces();
-        const StepInfo info{t, 1.0, threads};
-        s.bell.compute_forces(info);
-        s.bell.apply_topology(info);
-      }
+      for (int t = 0; t < 8; ++t)
+        s.step(t, threads);
       for (const NodeSet* n : {&s.a.nodes(), &s.b.nodes()})
         for (std::size_t i = 0; i < n->size(); ++i)
           out.insert(out.end(), {n->fx[i], n->fy[i], n->fz[i]});
