@@ -233,12 +233,19 @@ void BellAdhesion::bind(ElasticBody& a, ElasticBody& b) {
   check_ids(a, ia, a_local_of_);
   check_ids(b, b.adhesive_nodes(), b_local_of_);
   const PeriodicBox& box = period();
-  for (int d = 0; d < 3; ++d)
-    if (box.periodic(d) && !(box.length[d] >= 2 * params_.r_cut()))
-      throw ConfigError(
-          key_path_ + ".r_cut_factor", fmt::format("{}", params_.r_cut_factor),
-          fmt::format("r_cut = r_cut_factor * l_eq <= {} (half the period)", 0.5 * box.length[d]),
-          "1", "the periodic box is too small for a unique minimum image");
+  const double skin = params_.neighbour_interval > 1 ? params_.neighbour_skin : 0.0;
+  for (int d = 0; d < 3; ++d) {
+    if (!box.periodic(d)) continue;
+    const double half = 0.5 * box.length[d];
+    if (!(params_.r_cut() <= half))
+      throw ConfigError(key_path_ + ".r_cut_factor", fmt::format("{}", params_.r_cut_factor),
+                        fmt::format("r_cut = r_cut_factor * l_eq <= {} (half the period)", half),
+                        "1", "the periodic box is too small for a unique minimum image");
+    if (!(params_.r_cut() + skin <= half))
+      throw ConfigError(key_path_ + ".neighbour_skin", fmt::format("{}", skin),
+                        fmt::format("r_cut + neighbour_skin <= {} (half the period)", half), "dx",
+                        "the periodic box is too small for a unique minimum image");
+  }
   // One copy of each site of B in a periodic box (pair_search.hpp: one_copy_per_site).
   const std::vector<std::int32_t> ib = one_copy_per_site(b.nodes(), b.adhesive_nodes(), box);
   check_ids(b, ib, b_local_of_);

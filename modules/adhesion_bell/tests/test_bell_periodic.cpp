@@ -300,12 +300,22 @@ TEST_CASE("bell: over a substrate wider than the period each site is seen once")
   }
 }
 
-TEST_CASE("bell: a period shorter than 2 r_cut is rejected at bind") {
+TEST_CASE("bell: a period shorter than 2 (r_cut + skin) is rejected at bind") {
   Scene s(BellParams{});
   s.a.add(0, 0, 1);
   s.b.add(0, 0, 0);
   s.bell.set_period(box_of(50, 7.5));
   CHECK_THROWS_AS(s.bell.bind(s.a, s.b), ConfigError);
+  BellParams listed{};
+  listed.neighbour_interval = 5;
+  listed.neighbour_skin = 1.5; // r_cut + skin = 5.5 > 5
+  Scene t(listed);
+  t.a.add(0, 0, 1);
+  t.b.add(0, 0, 0);
+  t.bell.set_period(box_of(10, 32));
+  CHECK_THROWS_WITH(t.bell.bind(t.a, t.b), Catch::Contains("neighbour_skin"));
+  t.bell.set_period(box_of(11, 32));
+  CHECK_NOTHROW(t.bell.bind(t.a, t.b));
 }
 
 TEST_CASE("bell in a periodic box: 1 and 3 threads give the same bonds and forces, bit for bit") {

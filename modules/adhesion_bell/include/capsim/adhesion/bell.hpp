@@ -24,6 +24,9 @@
 //   its spring force until it ruptures (k_r grows exponentially with the stretch). A bond
 //   formed in a step exerts force from the next step on. Decisions are made in
 //   compute_forces() and committed in apply_topology().
+//   Periodic box (a scene with a fluid: Adhesion::period()): every distance is the minimum
+//   image along the periodic axes, and one copy of each substrate site is adhesive
+//   (pair_search.hpp, docs/modules/adhesion_bell.md "Periodic box").
 //   Randomness: CounterRng(seed, streams::bond_formation) at (step, entity = capsule_node << 32
 //   | substrate_node) for the formation decision; CounterRng(seed, streams::bond_rupture) at
 //   (formation step, entity) for the threshold E = -log u (at step 2^64 - 1 for bonds given

@@ -9,6 +9,8 @@
 //   e = exp(-(r - r0)/lambda): a well of depth D at r0, repulsive for r < r0. No bonds, no
 //   randomness (the model is stateless; apply_topology() does nothing), so it cannot hold a
 //   capsule still on a smooth substrate the way Bell bonds can (paper, sec. 3.1).
+//   In a periodic box (a scene with a fluid: Adhesion::period()) pairs are minimum images and
+//   one copy of each substrate site interacts (pair_search.hpp).
 //
 // Treatment at the cut-off (parameter `cutoff`)
 //   shift_energy (default): U_c = U(r) - U(r_cut) for r < r_cut, 0 beyond. Energy continuous;
