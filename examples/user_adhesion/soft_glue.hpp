@@ -26,6 +26,7 @@
 #include <fmt/format.h>
 #include <memory>
 #include <numbers>
+#include <vector>
 
 namespace example {
 
@@ -53,12 +54,15 @@ public:
   void bind(capsim::ElasticBody& a, capsim::ElasticBody& b) override {
     a_ = &a;
     b_ = &b;
+    // In the fluid's periodic box: one copy of each site of B, minimum-image pairs.
+    ids_b_ = capsim::adhesion::one_copy_per_site(b.nodes(), b.adhesive_nodes(), period());
+    cells_.set_period(period());
   }
   void compute_forces(const capsim::StepInfo& step) override {
     capsim::NodeSet& na = a_->nodes();
     capsim::NodeSet& nb = b_->nodes();
     const auto ids_a = a_->adhesive_nodes();
-    const auto ids_b = b_->adhesive_nodes();
+    const std::vector<std::int32_t>& ids_b = ids_b_;
     if (cells_.build(nb, ids_b, pot_.r_c) >= 0)
       throw capsim::NumericalInstability(step.step, "adhesion_forces", "soft_glue",
                                          "body " + b_->name(), NAN, "non-finite node position");
@@ -105,6 +109,7 @@ public:
 private:
   SoftGluePotential pot_;
   capsim::ElasticBody *a_ = nullptr, *b_ = nullptr;
+  std::vector<std::int32_t> ids_b_; // B's adhesive nodes, one copy of each site
   capsim::adhesion::CellList cells_;
   double energy_ = 0;
   std::size_t pairs_ = 0;

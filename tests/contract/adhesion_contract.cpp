@@ -42,6 +42,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "contract.hpp" // the suite's registry: built-in models, soft_glue, a user's model
@@ -322,6 +324,56 @@ TEST_CASE("contract: 1 and 2 threads give identical forces and energies") {
       }
       const double e1 = c1.m->energy(), e2 = c2.m->energy();
       REQUIRE(std::memcmp(&e1, &e2, sizeof(double)) == 0);
+    }
+  }
+}
+
+TEST_CASE("contract: in a periodic box the pairs are minimum images, each site once") {
+  // A substrate one node wider than the period (a repeated row along x and y) and a cloud on
+  // the corner of the seams: the same forces and energy as the cloud moved by whole lattice
+  // steps into the interior (first step: no bonds yet, other substrate nodes draw other
+  // numbers later), and over 3 steps as the cloud one period away (x + L, y - L).
+  for (const auto& name : adhesion_models()) {
+    INFO("model " << name);
+    const double rc = cutoff_of(name);
+    const int L = std::max(9, int(std::ceil(2 * rc)) + 1);
+    PeriodicBox box;
+    box.length[0] = box.length[1] = L;
+    const auto run = [&](double sx, double sy, std::int64_t steps) {
+      PointBody a("capsule"), b("substrate");
+      for (int y = 0; y <= L; ++y)
+        for (int x = 0; x <= L; ++x)
+          b.add(x, y, 0.0);
+      const CounterRng jit(3, streams::user);
+      for (std::uint64_t k = 0; k < 9; ++k)
+        a.add(L - 1.2 + 1.1 * double(k % 3) + 0.2 * jit.uniform(0, k) + sx,
+              L - 1.3 + 1.1 * double(k / 3) + 0.2 * jit.uniform(1, k) + sy,
+              0.9 + 0.4 * rc * jit.uniform(2, k));
+      auto m = make(name, 5);
+      m->set_period(box);
+      m->bind(a, b);
+      std::vector<double> out;
+      for (std::int64_t t = 0; t < steps; ++t) {
+        forces(*m, a, b, t);
+        m->apply_topology(StepInfo{t, 1.0, 1});
+      }
+      for (std::size_t i = 0; i < a.nodes().size(); ++i)
+        out.insert(out.end(), {a.nodes().fx[i], a.nodes().fy[i], a.nodes().fz[i]});
+      out.push_back(m->energy());
+      return out;
+    };
+    for (const auto& [sx, sy, steps] :
+         {std::tuple{-double(L / 2), -double(L / 2), 1}, std::tuple{double(L), -double(L), 3}}) {
+      INFO("moved by " << sx << ", " << sy);
+      const std::vector<double> seam = run(0, 0, steps);
+      double scale = 0;
+      for (double v : seam)
+        scale = std::max(scale, std::abs(v));
+      REQUIRE(scale > 0);
+      const std::vector<double> moved = run(sx, sy, steps);
+      REQUIRE(moved.size() == seam.size());
+      for (std::size_t k = 0; k < seam.size(); ++k)
+        CHECK(moved[k] == Approx(seam[k]).margin(1e-9 * scale));
     }
   }
 }
