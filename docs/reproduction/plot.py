@@ -78,6 +78,9 @@ panels = [("fig3", "shear_rate", "shear rate / gamma_dot_0", "Fig. 3 points (E 0
            "onset: shear 0.1, E 0.061, lower k_off", "log")]
 for ax, (name, xkey, xlabel, title, scale) in zip(axes, panels):
     pts = [r for r in rows if r["sweep"] == name and r["velocity_gamma_R"] not in ("", "nan")]
+    if name == "onset":  # bonds that never break (k_off 0, 1e7 steps), drawn left of the scan
+        pts += [dict(r, k_off_over_gamma_dot="0.012") for r in rows if r["sweep"] == "arrest"
+                and r["velocity_gamma_R"] not in ("", "nan")]
     for i, v in enumerate(variants):
         mine = sorted((r for r in pts if r["variant"] == v), key=lambda r: float(r[xkey]))
         if not mine:
@@ -90,6 +93,12 @@ for ax, (name, xkey, xlabel, title, scale) in zip(axes, panels):
             ax.scatter(x, y, marker=markers[v], s=45, zorder=3, edgecolor="black",
                        color=regime_colour.get(r["point_regime"], "tab:gray"))
     ax.set_xscale(scale)
+    if name == "fig3":
+        ax.set_xticks([0.1, 0.19, 0.6], ["0.1", "0.19", "0.6"])
+        ax.minorticks_off()
+    if name == "onset":
+        ax.set_xticks([0.012, 0.05, 0.5, 5], ["k_off 0\n(1e7 steps)", "0.05", "0.5", "5"])
+        ax.minorticks_off()
     ax.axhline(1.0, color="gray", lw=0.8, ls="--")
     ax.axhline(0.0, color="tab:red", lw=0.8)
     ax.set_xlabel(xlabel)
