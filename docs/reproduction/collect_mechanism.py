@@ -22,6 +22,11 @@ COLUMNS = ["sweep", "variant", "shear_rate", "E", "k_off", "k_off_over_gamma_dot
            "com_z", "substrate_uz_min", "wall_s_median"]
 
 
+OBSERVABLES = ["creep_gamma_R", "slip_ratio", "bonds", "bonded_capsule_nodes", "stretch_rear",
+               "stretch_front", "tension_moment_y", "contact_radius_rms", "com_z",
+               "substrate_uz_min"]
+
+
 def variant(r):
     ref, nmax = r[K + "bond_reference"], int(r[K + "max_bonds_per_node"])
     dec, nl = int(r[K + "decision_interval"]), int(r[K + "neighbour_interval"])
@@ -81,14 +86,9 @@ def main(folders):
         w = csv.DictWriter(f, fieldnames=COLUMNS)
         w.writeheader()
         for row in out:
-            for c in COLUMNS:
-                if c not in ("sweep", "variant", "regimes", "point_regime", "creep_resolved",
-                             "shear_rate", "E", "k_off", "n", "k_off_over_gamma_dot",
-                             "velocity_gamma_R", "velocity_gamma_R_sem", "wall_s_median"):
-                    try:
-                        row[c] = "%.4g" % float(row[c])
-                    except ValueError:
-                        pass
+            for c in OBSERVABLES:  # 4 significant digits; empty stays empty
+                if row[c] not in ("", "nan"):
+                    row[c] = "%.4g" % float(row[c])
             w.writerow(row)
     print("wrote", path, len(out), "rows")
 
